@@ -130,6 +130,36 @@ pub enum Action {
     Discrete(usize),
 }
 
+impl Action {
+    /// Checks the action against an environment taking `kind` actions, as [`Env::step`] does;
+    /// a batch checks every action this way before it steps any environment.
+    pub fn validate(&self, kind: ActionKind) -> Result<(), EnvError> {
+        match (kind, *self) {
+            (ActionKind::Continuous, Action::Continuous(a)) => check_continuous(a),
+            (ActionKind::Discrete, Action::Discrete(index)) => {
+                if index < DISCRETE_ACTIONS.len() {
+                    Ok(())
+                } else {
+                    Err(EnvError::UnknownDiscreteAction { index })
+                }
+            }
+            (expected, _) => Err(EnvError::WrongActionKind { expected }),
+        }
+    }
+}
+
+fn check_continuous(action: [f64; 2]) -> Result<(), EnvError> {
+    for (index, &a) in action.iter().enumerate() {
+        if !a.is_finite() {
+            return Err(EnvError::NonFiniteAction { index });
+        }
+        if !(-1.0..=1.0).contains(&a) {
+            return Err(EnvError::ActionOutOfRange { index, value: a });
+        }
+    }
+    Ok(())
+}
+
 /// A discrete manoeuvre: heading and speed relative to holding the present ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Manoeuvre {
@@ -256,14 +286,7 @@ impl From<SimError> for EnvError {
 
 /// The velocity over ground a continuous action commands in `vcs` (see the module docs).
 pub fn continuous_velocity(vcs: &Vcs, action: [f64; 2]) -> Result<Vec2, EnvError> {
-    for (index, &a) in action.iter().enumerate() {
-        if !a.is_finite() {
-            return Err(EnvError::NonFiniteAction { index });
-        }
-        if !(-1.0..=1.0).contains(&a) {
-            return Err(EnvError::ActionOutOfRange { index, value: a });
-        }
-    }
+    check_continuous(action)?;
     let (lo, hi) = vcs.speed_range();
     // Written so that +-1 give the bounds exactly.
     let speed = 0.5 * ((1.0 - action[0]) * lo + (1.0 + action[0]) * hi);

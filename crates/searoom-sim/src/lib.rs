@@ -23,6 +23,8 @@
 //! | [`spatial`] | the uniform hash grid behind neighbour queries |
 //! | [`world`] | [`World`]: building from a scenario, stepping, events, true and sensed state |
 //! | [`env`](mod@env) | [`Env`]: action mapping, the velocity-filter seam, step outcome, true-state export |
+//! | [`source`] | where episodes' scenarios come from: a family generator or one fixed scenario; the episode seed chain |
+//! | [`batch`] | [`Batch`]: N environments stepped together (rayon above a work threshold), contiguous outputs, Gymnasium's autoreset modes |
 //! | [`observation`] | the observation layout, feature names and scales, danger ranking |
 //! | [`reward`] | reward terms and weights, COLREG reward bookkeeping, rule violations, cost |
 //!
@@ -35,6 +37,7 @@ pub use searoom_geometry as geometry;
 pub use searoom_geometry::Vec2;
 
 pub mod angle;
+pub mod batch;
 pub mod colreg;
 pub mod disturbance;
 pub mod dynamics;
@@ -49,12 +52,14 @@ pub mod reward;
 pub mod scenario;
 pub mod sensor;
 pub mod shield;
+pub mod source;
 pub mod spatial;
 pub mod traffic;
 pub mod trafficgen;
 pub mod vessel;
 pub mod world;
 
+pub use batch::{Autoreset, Batch, BatchError};
 pub use colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose};
 pub use disturbance::{
     CurrentConfig, CurrentVariation, Disturbance, DisturbanceConfig, WindConfig,
@@ -79,6 +84,7 @@ pub use shield::{
     ContactDisc, Inflation, OwnKinematics, Rule17Config, Shield, ShieldConfig, ShieldMode,
     ShieldReport, StaticDisc,
 };
+pub use source::{ScenarioSource, is_family, next_episode_seed};
 pub use spatial::HashGrid;
 pub use traffic::{BehaviourKind, TrafficConfig};
 pub use vessel::{Command, VesselPreset, VesselState};
