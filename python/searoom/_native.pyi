@@ -17,6 +17,7 @@ _F64 = NDArray[np.float64]
 
 __all__ = [
     "AdaptiveRadius",
+    "Batch",
     "Cone",
     "Env",
     "InternalError",
@@ -294,14 +295,72 @@ def encounter_names() -> list[str]:
     """Names of the codes of state()["encounters"], by code."""
 
 @final
+class Batch:
+    """N shielded environments of one configuration and scenario source stepped together
+    (GIL released); autoreset "next_step", "same_step" or "disabled"."""
+
+    def __new__(
+        cls,
+        num_envs: int,
+        config: str = "{}",
+        shield: str = "{}",
+        params: str = "{}",
+        scenario: str = "head_on",
+        autoreset: str = "next_step",
+        threads: int = 0,
+    ) -> Batch: ...
+    def reset(self, seeds: list[int | None]) -> NDArray[np.float32]:
+        """Resets every environment with its seed (None: continue its chain); (N, D)."""
+    def reset_masked(self, mask: NDArray[np.bool_], seeds: list[int | None]) -> NDArray[np.float32]:
+        """Resets the environments of `mask`; every observation."""
+    def set_scenario(self, scenario: str) -> None:
+        """Replaces the scenario source from the next reset."""
+    def step(
+        self, actions: NDArray[Any]
+    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_]]:
+        """Steps every environment: (obs, rewards, terminated, truncated)."""
+    def info(self) -> dict[str, NDArray[Any]]:
+        """The last step's per-environment results as flat arrays."""
+    def final_obs(self) -> NDArray[np.float32]:
+        """Last observations of the environments that ended in the last step."""
+    def sb3_infos(self) -> list[dict[str, Any]]:
+        """stable-baselines3's per-environment info list of the last step."""
+    def state(self, index: int) -> dict[str, Any]:
+        """The true state of environment `index`."""
+    def seeds(self) -> list[int]:
+        """Episode seed of each environment's present episode."""
+    @property
+    def num_envs(self) -> int:
+        """Number of environments."""
+    @property
+    def observation_len(self) -> int:
+        """Length of one observation."""
+    @property
+    def discrete(self) -> bool:
+        """Whether actions are discrete."""
+    @property
+    def autoreset(self) -> str:
+        """The autoreset mode's name."""
+    @property
+    def threads(self) -> int:
+        """Worker threads used above the work threshold."""
+    def sensing_range(self, index: int) -> float:
+        """The sensing range of environment `index`'s episode (m)."""
+    def _inject_panic(self, index: int) -> None:
+        """Tests only: the next step of environment `index` panics."""
+
+@final
 class Env:
     """The environment core with the VO safety shield (mode off: unshielded). config, shield
     and params are JSON objects (EnvConfig, ShieldConfig, FamilyParams)."""
 
     def __new__(cls, config: str = "{}", shield: str = "{}", params: str = "{}") -> Env: ...
-    def reset(self, scenario: str, seed: int) -> NDArray[np.float32]:
-        """Starts an episode of a family name, scenario JSON text or file path; the first
-        observation."""
+    def reset(self, scenario: str, seed: int | None = None) -> NDArray[np.float32]:
+        """Starts an episode of a family name, scenario JSON text or file path with `seed`
+        (None continues the last episode's seed chain); the first observation."""
+    @property
+    def seed(self) -> int | None:
+        """Seed of the last episode started."""
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """One decision interval: (obs, reward, terminated, truncated, info)."""
     def state(self) -> dict[str, Any]:

@@ -14,7 +14,7 @@ from gymnasium import spaces
 from searoom import _native
 from searoom.exceptions import InvalidArgumentError
 
-__all__ = ["DISCRETE_ACTIONS", "FAMILIES", "SearoomEnv", "generate_scenario", "make_vector_env"]
+__all__ = ["DISCRETE_ACTIONS", "FAMILIES", "SearoomEnv", "generate_scenario"]
 
 FAMILIES: tuple[str, ...] = tuple(_native.family_names())
 """Scenario family names (each also with the suffix ``_rough``)."""
@@ -190,10 +190,12 @@ class SearoomEnv(gym.Env):
 
     ## Vectorized environment
 
-    `gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")` builds a
-    `SyncVectorEnv` of N environments for now (a native batch comes later). For
-    stable-baselines3, `make_vec_env(id, n_envs=N, vec_env_cls=SubprocVecEnv)` works: the
-    environment pickles by rebuilding itself from its arguments.
+    `gymnasium.make_vec(id, num_envs=N)` builds `searoom.vector.SearoomVectorEnv`: N
+    environments stepped together in Rust (in parallel, GIL released), NEXT_STEP autoreset
+    by default. For stable-baselines3, `searoom.vector.make_sb3_vec_env(id, N, seed)` builds
+    the native `SearoomVecEnv`. Environment i of a batch reset with `seed` runs the episodes
+    of this class reset with `seed + i` (and then without a seed). The environment also
+    pickles (it rebuilds itself from its arguments), so `SubprocVecEnv` works too.
 
     ## Version History
 
@@ -244,53 +246,42 @@ class SearoomEnv(gym.Env):
             raise TypeError(
                 f"SearoomEnv got unknown argument(s) {sorted(unknown)}; valid: {list(self._ARGS)}"
             )
-        if shield not in _SHIELD_MODES:
-            raise InvalidArgumentError(f"shield={shield!r}: expected one of {_SHIELD_MODES}")
-        if action_type not in _ACTION_TYPES:
-            raise InvalidArgumentError(
-                f"action_type={action_type!r}: expected one of {_ACTION_TYPES}"
-            )
-        if inflation not in _INFLATIONS:
-            raise InvalidArgumentError(f"inflation={inflation!r}: expected one of {_INFLATIONS}")
         if render_mode is not None:
             raise InvalidArgumentError(
                 f"render_mode={render_mode!r}: rendering is not implemented yet; use None"
             )
         self._kwargs = {name: value for name, value in locals().items() if name in self._ARGS}
-        config = {
-            "k_obstacles": k_obstacles,
-            "sensing_range": sensing_range,
-            "action": action_type,
-            "terminate_on_collision": terminate_on_collision,
-            "rewards": dict(reward_weights or {}),
-            "colreg_rewards": dict(colreg_rewards or {}),
-        }
-        shield_cfg = {
-            **dict(shield_config or {}),
-            "mode": shield,
-            "horizon": shield_horizon,
-            "inflation": inflation,
-            "colreg": colreg_constraints,
-        }
-        params = {**dict(family_params or {}), "n_ships": n_ships}
         self._native = _native.Env(
-            _dumps("config", config), _dumps("shield_config", shield_cfg), _dumps("params", params)
+            *native_config(
+                shield=shield,
+                action_type=action_type,
+                k_obstacles=k_obstacles,
+                sensing_range=sensing_range,
+                n_ships=n_ships,
+                family_params=family_params,
+                terminate_on_collision=terminate_on_collision,
+                reward_weights=reward_weights,
+                colreg_rewards=colreg_rewards,
+                shield_horizon=shield_horizon,
+                inflation=inflation,
+                colreg_constraints=colreg_constraints,
+                shield_config=shield_config,
+            )
         )
         self._scenario = _scenario_source(scenario)
         self.render_mode = render_mode
-        n = self._native.observation_len
-        self.observation_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        if action_type == "discrete":
-            self.action_space: spaces.Space[Any] = spaces.Discrete(len(DISCRETE_ACTIONS))
-        else:
-            self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space, self.action_space = spaces_for(
+            self._native.observation_len, action_type
+        )
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Starts an episode. `options={"scenario": ...}` (a family name, a scenario dict or a
-        file path) replaces the scenario for this and later episodes. The native seed is drawn
-        from `np_random`, so the same `seed` gives the same episode."""
+        file path) replaces the scenario for this and later episodes. `seed` (an int in
+        [0, 2**64)) is the episode seed itself; a reset without one continues a fixed chain
+        from the last episode's seed (the first unseeded reset draws from `np_random`), so one
+        seed fixes every later episode too, as in a batch (`searoom.vector`)."""
         super().reset(seed=seed)
         options = dict(options or {})
         unknown = set(options) - {"scenario"}
@@ -301,7 +292,12 @@ class SearoomEnv(gym.Env):
         scenario = self._scenario
         if "scenario" in options:
             scenario = _scenario_source(options["scenario"])
-        native_seed = int(self.np_random.integers(0, 2**63 - 1))
+        if seed is not None:
+            native_seed: int | None = episode_seed(seed)
+        elif self._native.seed is None:
+            native_seed = int(self.np_random.integers(0, 2**63 - 1))
+        else:
+            native_seed = None  # continues this environment's seed chain
         obs = self._native.reset(scenario, native_seed)
         # Kept only once it has built a world, so a bad one does not stick.
         self._scenario = scenario
@@ -396,10 +392,68 @@ def _scenario_source(scenario: Any) -> str:
     )
 
 
-def make_vector_env(num_envs: int = 1, **kwargs: Any) -> gym.vector.SyncVectorEnv:
-    """`num_envs` copies of `SearoomEnv(**kwargs)` stepped in turn (the vector entry point)."""
-    kwargs.pop("max_episode_steps", None)  # the environment truncates itself
-    return gym.vector.SyncVectorEnv([lambda: SearoomEnv(**kwargs) for _ in range(num_envs)])
+def native_config(
+    *,
+    shield: str,
+    action_type: str,
+    k_obstacles: int,
+    sensing_range: float | None,
+    n_ships: int,
+    family_params: Mapping[str, Any] | None,
+    terminate_on_collision: bool,
+    reward_weights: Mapping[str, float] | None,
+    colreg_rewards: Mapping[str, Any] | None,
+    shield_horizon: float,
+    inflation: str,
+    colreg_constraints: bool,
+    shield_config: Mapping[str, Any] | None,
+) -> tuple[str, str, str]:
+    """The native (config, shield, params) JSON documents of the environment arguments, with
+    the string choices checked here (the Rust side checks every value)."""
+    if shield not in _SHIELD_MODES:
+        raise InvalidArgumentError(f"shield={shield!r}: expected one of {_SHIELD_MODES}")
+    if action_type not in _ACTION_TYPES:
+        raise InvalidArgumentError(f"action_type={action_type!r}: expected one of {_ACTION_TYPES}")
+    if inflation not in _INFLATIONS:
+        raise InvalidArgumentError(f"inflation={inflation!r}: expected one of {_INFLATIONS}")
+    config = {
+        "k_obstacles": k_obstacles,
+        "sensing_range": sensing_range,
+        "action": action_type,
+        "terminate_on_collision": terminate_on_collision,
+        "rewards": dict(reward_weights or {}),
+        "colreg_rewards": dict(colreg_rewards or {}),
+    }
+    shield_cfg = {
+        **dict(shield_config or {}),
+        "mode": shield,
+        "horizon": shield_horizon,
+        "inflation": inflation,
+        "colreg": colreg_constraints,
+    }
+    params = {**dict(family_params or {}), "n_ships": n_ships}
+    return (
+        _dumps("config", config),
+        _dumps("shield_config", shield_cfg),
+        _dumps("params", params),
+    )
+
+
+def spaces_for(obs_len: int, action_type: str) -> tuple[spaces.Box, spaces.Space[Any]]:
+    """The observation and action spaces of one environment."""
+    observation_space = spaces.Box(-1.0, 1.0, (obs_len,), np.float32)
+    if action_type == "discrete":
+        return observation_space, spaces.Discrete(len(DISCRETE_ACTIONS))
+    return observation_space, spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+
+def episode_seed(seed: Any) -> int:
+    """`seed` checked as an episode seed: an int in [0, 2**64)."""
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise InvalidArgumentError(f"seed must be an int, got {type(seed).__name__}")
+    if not 0 <= int(seed) < 2**64:
+        raise InvalidArgumentError(f"seed={seed} is outside [0, 2**64)")
+    return int(seed)
 
 
 def generate_scenario(family: str, seed: int, **params: Any) -> dict[str, Any]:

@@ -1,15 +1,524 @@
-"""Batches of environments for Gymnasium and stable-baselines3."""
+"""Batches of environments stepped together in Rust, for Gymnasium and stable-baselines3.
+
+Both classes hold one native batch (`searoom._native.Batch`): N worlds stepped in parallel
+(rayon, above a work threshold) with the GIL released, observations written into one
+contiguous array. Environment `i` of a batch reset with `seed` runs exactly the episodes of a
+`SearoomEnv` reset with `seed + i` and then reset without a seed after each episode (the seed
+chain of `SearoomEnv.reset`), so a batch reproduces N independent environments.
+
+- `SearoomVectorEnv`: a `gymnasium.vector.VectorEnv`, the `vector_entry_point` of every
+  registered id: `gymnasium.make_vec(id, num_envs=N)` builds it. Autoreset NEXT_STEP by
+  default (`autoreset_mode=AutoresetMode.SAME_STEP` and `DISABLED` are supported); infos are
+  dicts of arrays with `_key` masks, the single environment's keys nested the same way.
+- `SearoomVecEnv`: a stable-baselines3 `VecEnv` (same-step autoreset,
+  `infos[i]["terminal_observation"]`, `infos[i]["TimeLimit.truncated"]`, `is_success`);
+  `make_sb3_vec_env(id, num_envs, seed)` builds it for a registered id.
+
+Every returned array is new: nothing returned is overwritten by a later step.
+"""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Mapping, Sequence
 from typing import Any
 
-__all__ = ["make_sb3_vec_env"]
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from searoom import _native
+from searoom.env import (
+    SearoomEnv,
+    _scenario_source,
+    episode_seed,
+    native_config,
+    spaces_for,
+)
+from searoom.exceptions import InvalidArgumentError
+
+__all__ = ["SearoomVecEnv", "SearoomVectorEnv", "make_sb3_vec_env"]
+
+_TERM_NAMES: tuple[str, ...] = tuple(_native.reward_term_names())
+_RULES = ("rule14", "rule15", "rule16", "rule17")
+_SHIELD_KEYS = (
+    "intervened",
+    "commanded",
+    "executed",
+    "correction",
+    "infeasible",
+    "rules_relaxed",
+    "stand_on_held",
+    "min_ttc_before",
+    "min_ttc_after",
+    "n_cones",
+    "n_rules",
+)
+_EVENT_KEYS = (
+    "collision",
+    "collisions",
+    "near_miss",
+    "near_misses",
+    "goal_reached",
+    "out_of_bounds",
+    "time_limit",
+    "goal_distance",
+    "step",
+    "time",
+)
+# Arguments of SearoomEnv that configure the native environment (render_mode excepted).
+_ENV_DEFAULTS: dict[str, Any] = {
+    "shield": "hivo",
+    "action_type": "continuous",
+    "k_obstacles": 8,
+    "sensing_range": None,
+    "n_ships": 8,
+    "family_params": None,
+    "terminate_on_collision": True,
+    "reward_weights": None,
+    "colreg_rewards": None,
+    "shield_horizon": 120.0,
+    "inflation": "d_safe",
+    "colreg_constraints": True,
+    "shield_config": None,
+}
+_AUTORESET_NAMES = {
+    AutoresetMode.NEXT_STEP: "next_step",
+    AutoresetMode.SAME_STEP: "same_step",
+    AutoresetMode.DISABLED: "disabled",
+}
 
 
-def make_sb3_vec_env(env_id: str, num_envs: int = 1, seed: int | None = None, **env_kwargs: Any):
-    """A stable-baselines3 `VecEnv` of `num_envs` copies of the registered `env_id` built with
-    `env_kwargs`; `seed` seeds copy `i` with `seed + i`."""
-    from stable_baselines3.common.env_util import make_vec_env
+def _native_batch(
+    num_envs: Any, scenario: Any, autoreset: str, threads: Any, kwargs: dict[str, Any]
+) -> tuple[_native.Batch, str]:
+    unknown = set(kwargs) - set(_ENV_DEFAULTS)
+    if unknown:
+        valid = ["num_envs", "scenario", *_ENV_DEFAULTS, "threads"]
+        raise TypeError(f"unknown argument(s) {sorted(unknown)}; valid: {valid}")
+    if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
+        raise InvalidArgumentError(f"num_envs must be an int >= 1, got {num_envs!r}")
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 0:
+        raise InvalidArgumentError(
+            f"threads must be an int >= 0 (0: one per core), got {threads!r}"
+        )
+    args = {**_ENV_DEFAULTS, **kwargs}
+    source = _scenario_source(scenario)
+    config, shield, params = native_config(**args)
+    batch = _native.Batch(int(num_envs), config, shield, params, source, autoreset, int(threads))
+    return batch, args["action_type"]
 
-    return make_vec_env(env_id, n_envs=num_envs, seed=seed, env_kwargs=env_kwargs)
+
+def _seed_list(seed: int | Sequence[int | None] | None, n: int) -> list[int | None]:
+    """Per-environment seeds as Gymnasium's vector reset takes them: None, an int (env i gets
+    seed + i) or one entry per environment."""
+    if seed is None:
+        return [None] * n
+    if isinstance(seed, int | np.integer) and not isinstance(seed, bool):
+        return [episode_seed(int(seed) + i) for i in range(n)]
+    seeds = list(seed)
+    if len(seeds) != n:
+        raise InvalidArgumentError(f"seed has {len(seeds)} entries, expected num_envs={n}")
+    return [None if s is None else episode_seed(s) for s in seeds]
+
+
+def _fill_unstarted(
+    batch: _native.Batch, seeds: list[int | None], started: np.ndarray, rng: np.random.Generator
+) -> list[int | None]:
+    """A seed drawn from `rng` for each environment that has no seed and has never run."""
+    missing = [i for i, s in enumerate(seeds) if s is None and not started[i]]
+    if missing:
+        draws = rng.integers(0, 2**63 - 1, size=len(missing))
+        for i, d in zip(missing, draws, strict=True):
+            seeds[i] = int(d)
+    return seeds
+
+
+def _as_actions(actions: Any) -> np.ndarray:
+    if isinstance(actions, np.ndarray):
+        return actions
+    try:
+        return np.asarray(actions)
+    except (ValueError, TypeError) as e:
+        raise InvalidArgumentError(f"actions cannot be read as an array: {e}") from None
+
+
+def _masked(values: np.ndarray, mask: np.ndarray, full: bool) -> np.ndarray:
+    """`values` with rows outside `mask` zeroed (only needed when some rows stepped but belong
+    to another key, as the final info of a same-step reset)."""
+    if full:
+        return values
+    out = np.zeros_like(values)
+    out[mask] = values[mask]
+    return out
+
+
+def _gym_info(flat: Mapping[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
+    """The single environment's info layout for the environments in `mask`, batched the way
+    Gymnasium's vector envs batch it: every key an array over the batch, with a `_key` mask,
+    nested dicts likewise."""
+    info: dict[str, Any] = {}
+    if not mask.any():
+        return info
+    full = bool(mask.all())
+
+    def put(target: dict[str, Any], key: str, values: np.ndarray) -> None:
+        target[key] = _masked(values, mask, full)
+        target[f"_{key}"] = mask.copy()
+
+    for key, source in (("reward_terms", "reward_terms"), ("reward_terms_raw", "reward_terms_raw")):
+        table = flat[source]
+        sub: dict[str, Any] = {}
+        for k, name in enumerate(_TERM_NAMES):
+            put(sub, name, table[:, k])
+        info[key], info[f"_{key}"] = sub, mask.copy()
+    put(info, "cost", flat["cost"])
+    violations: dict[str, Any] = {}
+    for k, rule in enumerate(_RULES):
+        put(violations, rule, flat["violations"][:, k])
+    info["violations"], info["_violations"] = violations, mask.copy()
+    shield: dict[str, Any] = {}
+    for key in _SHIELD_KEYS:
+        put(shield, key, flat[key])
+    info["shield"], info["_shield"] = shield, mask.copy()
+    for key in _EVENT_KEYS:
+        put(info, key, flat[key])
+    return info
+
+
+class SearoomVectorEnv(VectorEnv):
+    """
+    N searoom environments stepped together in Rust: a Gymnasium `VectorEnv`.
+
+    `SearoomVectorEnv(num_envs, scenario, **kwargs)` takes the arguments of `SearoomEnv`
+    (`shield`, `action_type`, `k_obstacles`, ... except `render_mode`, which must be None),
+    plus `autoreset_mode` (`AutoresetMode.NEXT_STEP`, the default, `SAME_STEP` or `DISABLED`)
+    and `threads` (worker threads, 0 = one per core). `gymnasium.make_vec(id, num_envs=N)`
+    builds it for a registered id.
+
+    - Spaces: `single_observation_space`/`single_action_space` are `SearoomEnv`'s; the batched
+      spaces have a leading axis N.
+    - `reset(seed=None | int | list, options=None)`: an int seeds environment i with `seed + i`;
+      `None` continues each environment's seed chain (environments that never ran draw from
+      `np_random`). Options: `scenario` (a family name, scenario dict or file path, for every
+      environment from this reset on) and `reset_mask` (a bool array: reset only those).
+    - `step(actions)`: actions of shape (N, 2) float32/float64 in [-1, 1], or (N,) integers for
+      discrete ids. Returns `(obs (N, D) float32, rewards (N,) float64, terminations,
+      truncations, infos)`.
+    - Infos: `SearoomEnv`'s keys, each an array over the batch with a boolean `_key` mask
+      (nested for `reward_terms`, `reward_terms_raw`, `violations`, `shield`). NEXT_STEP: an
+      environment reset in this step has no info (mask False), reward 0 and both flags False.
+      SAME_STEP: an environment that ended has its last observation in `infos["final_obs"]`
+      (an object array) and its info in `infos["final_info"]`, under `_final_obs` /
+      `_final_info` masks.
+    - `call("state")`, `get_attr`, `set_attr` are answered per environment by
+      `env_state(i)`-backed views; `state(i)` gives environment i's true state.
+    """
+
+    metadata: dict[str, Any] = {  # noqa: RUF012 - Gymnasium's class attribute
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+        "render_modes": [],
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        scenario: str | os.PathLike[str] | Mapping[str, Any] = "head_on",
+        *,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        threads: int = 0,
+        render_mode: str | None = None,
+        max_episode_steps: int | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if render_mode is not None:
+            raise InvalidArgumentError(
+                f"render_mode={render_mode!r}: a vector env does not render; use None "
+                "(render single environments with SearoomEnv)"
+            )
+        if max_episode_steps is not None:
+            raise InvalidArgumentError(
+                "max_episode_steps: searoom truncates at the scenario's own time limit; "
+                "set the scenario's time_limit instead"
+            )
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise InvalidArgumentError(
+                f"autoreset_mode={autoreset_mode!r}: expected one of "
+                f"{[m.value for m in AutoresetMode]}"
+            ) from None
+        self._native, action_type = _native_batch(
+            num_envs, scenario, _AUTORESET_NAMES[mode], threads, kwargs
+        )
+        self._kwargs = {"scenario": scenario, **kwargs}
+        self.num_envs = int(num_envs)
+        self.render_mode = None
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        self.single_observation_space, self.single_action_space = spaces_for(
+            self._native.observation_len, action_type
+        )
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._started = np.zeros(self.num_envs, dtype=np.bool_)
+        self._ready = False
+
+    @property
+    def threads(self) -> int:
+        """Worker threads used above the work threshold."""
+        return self._native.threads
+
+    def reset(
+        self,
+        *,
+        seed: int | list[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Resets every environment (or those of `options["reset_mask"]`); see the class
+        docs for seeds and options. Returns `(obs, {})`."""
+        seeds = _seed_list(seed, self.num_envs)
+        if isinstance(seed, int | np.integer) and not isinstance(seed, bool):
+            super().reset(seed=int(seed))
+        options = dict(options or {})
+        unknown = set(options) - {"scenario", "reset_mask"}
+        if unknown:
+            raise InvalidArgumentError(
+                f"unknown reset option(s) {sorted(unknown)}; valid: ['reset_mask', 'scenario']"
+            )
+        if "scenario" in options:
+            self._native.set_scenario(_scenario_source(options["scenario"]))
+        mask = options.get("reset_mask")
+        if mask is not None:
+            if not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_):
+                raise InvalidArgumentError(
+                    f"reset_mask must be a numpy bool array of shape ({self.num_envs},)"
+                )
+            if not self._ready and not mask.all():
+                raise InvalidArgumentError("the first reset must reset every environment")
+            seeds = _fill_unstarted(self._native, seeds, self._started, self.np_random)
+            obs = self._native.reset_masked(mask, seeds)
+            self._started |= mask
+        else:
+            seeds = _fill_unstarted(self._native, seeds, self._started, self.np_random)
+            obs = self._native.reset(seeds)
+            self._started[:] = True
+        self._ready = True
+        return obs, {}
+
+    def step(
+        self, actions: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """One decision interval of every environment (see the class docs)."""
+        obs, rewards, terminated, truncated = self._native.step(_as_actions(actions))
+        flat = self._native.info()
+        stepped = flat["stepped"]
+        mode = self.metadata["autoreset_mode"]
+        if mode == AutoresetMode.SAME_STEP and flat["ended"].any():
+            ended = flat["ended"]
+            infos = _gym_info(flat, stepped & ~ended)
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            rows = self._native.final_obs()
+            for i in np.flatnonzero(ended):  # only the few that ended
+                final_obs[i] = rows[i]
+            infos["final_obs"], infos["_final_obs"] = final_obs, ended.copy()
+            infos["final_info"], infos["_final_info"] = _gym_info(flat, ended), ended.copy()
+        else:
+            infos = _gym_info(flat, stepped)
+        return obs, rewards, terminated, truncated, infos
+
+    def state(self, index: int) -> dict[str, Any]:
+        """The true state of environment `index` (as `SearoomEnv.state()`)."""
+        return self._native.state(index)
+
+    def seeds(self) -> list[int]:
+        """The episode seed of each environment's present episode."""
+        return self._native.seeds()
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Nothing to release: the native batch is freed with the object."""
+
+    def __repr__(self) -> str:
+        return f"SearoomVectorEnv({self._kwargs.get('scenario')!r}, num_envs={self.num_envs})"
+
+
+class _EnvView:
+    """What `get_attr`, `set_attr` and `env_method` of the SB3 batch reach for environment
+    `index`: its episode seed, sensing range, true state, the spaces, and attributes set on it."""
+
+    def __init__(self, batch: SearoomVecEnv, index: int) -> None:
+        self._batch = batch
+        self._index = index
+        self.render_mode = None
+        self.observation_space = batch.observation_space
+        self.action_space = batch.action_space
+        self.spec = batch.spec
+
+    @property
+    def unwrapped(self) -> _EnvView:
+        return self
+
+    @property
+    def seed(self) -> int:
+        return self._batch._native.seeds()[self._index]
+
+    @property
+    def sensing_range(self) -> float:
+        return self._batch._native.sensing_range(self._index)
+
+    def state(self) -> dict[str, Any]:
+        return self._batch._native.state(self._index)
+
+
+try:  # stable-baselines3 is an optional dependency (the `train` extra).
+    from stable_baselines3.common.vec_env import VecEnv as _VecEnv
+except ImportError:  # pragma: no cover - exercised only without the extra
+    _VecEnv = None  # type: ignore[assignment,misc]
+
+
+if _VecEnv is not None:
+
+    class SearoomVecEnv(_VecEnv):  # type: ignore[misc,valid-type]
+        """
+        N searoom environments stepped together in Rust: a stable-baselines3 `VecEnv`.
+
+        Takes `SearoomEnv`'s arguments (`scenario`, `shield`, `action_type`, ...) plus
+        `num_envs` and `threads` (0 = one per core). Same-step autoreset: when `dones[i]`,
+        `obs[i]` is already the next episode's first observation and `infos[i]` holds
+        `terminal_observation`, `TimeLimit.truncated` (truncated and not terminated) and
+        `is_success` (goal reached); other `infos[i]` are empty. `seed(s)` seeds environment i
+        with `s + i` at the next reset; unseeded environments draw from an entropy-seeded
+        generator the first time and then continue their seed chains. Works under
+        `VecMonitor`, `VecNormalize` and `evaluate_policy`; `env_is_wrapped` answers False
+        (wrap in `VecMonitor` for episode statistics). `get_attr`, `set_attr` and `env_method`
+        reach per-environment views with `seed`, `sensing_range`, `state()`, the spaces,
+        `render_mode` and any attribute set on them.
+        """
+
+        def __init__(
+            self,
+            num_envs: int = 1,
+            scenario: str | os.PathLike[str] | Mapping[str, Any] = "head_on",
+            *,
+            threads: int = 0,
+            env_id: str | None = None,
+            **kwargs: Any,
+        ) -> None:
+            self._native, action_type = _native_batch(
+                num_envs, scenario, "same_step", threads, kwargs
+            )
+            self._kwargs = {"scenario": scenario, **kwargs}
+            self.spec = gym.spec(env_id) if env_id is not None else None
+            obs_space, act_space = spaces_for(self._native.observation_len, action_type)
+            self.render_mode = None
+            self._views: list[_EnvView] = []
+            super().__init__(int(num_envs), obs_space, act_space)
+            self._views = [_EnvView(self, i) for i in range(self.num_envs)]
+            self._started = np.zeros(self.num_envs, dtype=np.bool_)
+            self._rng = np.random.default_rng()
+            self._actions: np.ndarray | None = None
+
+        def reset(self) -> np.ndarray:
+            seeds: list[int | None] = [None if s is None else episode_seed(s) for s in self._seeds]
+            scenarios = {repr(o.get("scenario")) for o in self._options if "scenario" in o}
+            unknown = {k for o in self._options for k in o} - {"scenario"}
+            if unknown:
+                raise InvalidArgumentError(
+                    f"unknown reset option(s) {sorted(unknown)}; valid: ['scenario']"
+                )
+            if scenarios:
+                if len(scenarios) != 1 or any("scenario" not in o for o in self._options):
+                    raise InvalidArgumentError(
+                        "set_options: a batch takes one scenario for every environment"
+                    )
+                self._native.set_scenario(_scenario_source(self._options[0]["scenario"]))
+            seeds = _fill_unstarted(self._native, seeds, self._started, self._rng)
+            obs = self._native.reset(seeds)
+            self._started[:] = True
+            self.reset_infos = self._native.sb3_infos()
+            self._reset_seeds()
+            self._reset_options()
+            return obs
+
+        def step_async(self, actions: np.ndarray) -> None:
+            self._actions = _as_actions(actions)
+
+        def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+            if self._actions is None:
+                raise InvalidArgumentError("step_wait called without step_async")
+            actions, self._actions = self._actions, None
+            obs, rewards, terminated, truncated = self._native.step(actions)
+            infos = self._native.sb3_infos()
+            return obs, rewards.astype(np.float32), terminated | truncated, infos
+
+        def close(self) -> None:
+            """Nothing to release: the native batch is freed with the object."""
+
+        def _views_at(self, indices: Any) -> list[_EnvView]:
+            return [self._views[i] for i in self._get_indices(indices)]
+
+        def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+            if not self._views:  # during VecEnv.__init__, which asks for render_mode
+                if attr_name == "render_mode":
+                    return [None] * self._native.num_envs
+                raise AttributeError(attr_name)
+            return [getattr(v, attr_name) for v in self._views_at(indices)]
+
+        def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+            for v in self._views_at(indices):
+                setattr(v, attr_name, value)
+
+        def env_method(
+            self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any
+        ) -> list[Any]:
+            return [
+                getattr(v, method_name)(*method_args, **method_kwargs)
+                for v in self._views_at(indices)
+            ]
+
+        def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+            return [False] * len(self._get_indices(indices))
+
+        def state(self, index: int) -> dict[str, Any]:
+            """The true state of environment `index` (as `SearoomEnv.state()`)."""
+            return self._native.state(index)
+
+        def __repr__(self) -> str:
+            return f"SearoomVecEnv({self._kwargs.get('scenario')!r}, num_envs={self.num_envs})"
+
+
+def _registered_kwargs(env_id: str) -> dict[str, Any] | None:
+    """The registered kwargs of a searoom id (None for other ids)."""
+    spec = gym.spec(env_id)
+    entry = spec.entry_point
+    if entry is SearoomEnv or entry == "searoom.env:SearoomEnv":
+        return dict(spec.kwargs)
+    return None
+
+
+def make_sb3_vec_env(
+    env_id: str, num_envs: int = 1, seed: int | None = None, **env_kwargs: Any
+) -> Any:
+    """A stable-baselines3 `VecEnv` of `num_envs` copies of the registered `env_id` built
+    with `env_kwargs`: the native `SearoomVecEnv` for searoom ids, SB3's `DummyVecEnv` for any
+    other id (for comparisons). `seed` seeds copy `i` with `seed + i`."""
+    kwargs = _registered_kwargs(env_id)
+    if kwargs is None:
+        from stable_baselines3.common.env_util import make_vec_env
+
+        return make_vec_env(env_id, n_envs=num_envs, seed=seed, env_kwargs=env_kwargs)
+    kwargs.update(env_kwargs)
+    if kwargs.pop("render_mode", None) is not None:
+        raise InvalidArgumentError("render_mode: a stable-baselines3 batch does not render")
+    venv = SearoomVecEnv(num_envs, env_id=env_id, **kwargs)
+    if seed is not None:
+        venv.seed(seed)
+    return venv
+
+
+def __getattr__(name: str) -> Any:
+    if name == "SearoomVecEnv":
+        raise ImportError(
+            "searoom.vector.SearoomVecEnv needs stable-baselines3: pip install 'searoom[train]'"
+        )
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

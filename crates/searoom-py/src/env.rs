@@ -15,8 +15,8 @@ use searoom_sim::observation::{
 };
 use searoom_sim::{
     Action, ActionKind, DISCRETE_ACTIONS, Encounter, Env, EnvConfig, EnvState, FAMILIES,
-    FamilyParams, RewardTerms, RewardWeights, RuleViolations, Scenario, Shield, ShieldConfig,
-    StepOutcome, Vec2, generate_by_name, load_scenario_file,
+    FamilyParams, RewardTerms, RewardWeights, RuleViolations, ScenarioSource, Shield, ShieldConfig,
+    StepOutcome, Vec2, generate_by_name, next_episode_seed,
 };
 
 use crate::convert::describe;
@@ -24,34 +24,8 @@ use crate::error::{Error, Result, guard};
 
 /// Parses a JSON object into `T`, naming the offending field (unknown keys are rejected by the
 /// type's `deny_unknown_fields`).
-fn from_json<T: serde::de::DeserializeOwned>(what: &str, text: &str) -> Result<T> {
+pub(crate) fn from_json<T: serde::de::DeserializeOwned>(what: &str, text: &str) -> Result<T> {
     serde_json::from_str(text).map_err(|e| Error::argument(format!("{what}: {e}")))
-}
-
-/// Whether `name` selects a scenario family (optionally with the rough suffix).
-fn is_family(name: &str) -> bool {
-    let base = name.strip_suffix("_rough").unwrap_or(name);
-    FAMILIES.contains(&base)
-}
-
-/// A scenario from a family name (with `params`), a JSON document (text starting with `{`) or
-/// a file path (JSON or TOML scenario, or a trafficgen situation).
-fn build_scenario(source: &str, seed: u64, params: &FamilyParams) -> Result<Scenario> {
-    let trimmed = source.trim_start();
-    if trimmed.starts_with('{') {
-        return Ok(Scenario::from_json_str(trimmed)?);
-    }
-    if is_family(source) {
-        return Ok(generate_by_name(source, seed, params)?);
-    }
-    let path = std::path::Path::new(source);
-    if !path.exists() {
-        return Err(Error::argument(format!(
-            "unknown scenario {source:?}: not a family name (one of {FAMILIES:?}, optionally \
-             with the suffix \"_rough\"), not a JSON object and no such file"
-        )));
-    }
-    Ok(load_scenario_file(path)?)
 }
 
 /// The environment core with the VO safety shield (mode `off`: unshielded). Configuration is
@@ -63,6 +37,8 @@ pub(crate) struct PyEnv {
     env: Env<Shield>,
     params: FamilyParams,
     state: EnvState,
+    /// Seed of the last episode started, which a reset naming no seed continues.
+    last_seed: Option<u64>,
 }
 
 #[pymethods]
@@ -80,25 +56,45 @@ impl PyEnv {
                 env: Env::new(config, shield)?,
                 params,
                 state: EnvState::default(),
+                last_seed: None,
             })
         })
     }
 
     /// Starts an episode of `scenario` (a family name, a scenario JSON object as text, or a
-    /// file path) with `seed` (fixing the generated scenario, disturbance and sensor noise);
-    /// returns the first observation as a new float32 array.
+    /// file path) with `seed` (fixing the generated scenario, disturbance and sensor noise;
+    /// `None` continues the seed chain of the last episode, `next_episode_seed`); returns the
+    /// first observation as a new float32 array.
+    #[pyo3(signature = (scenario, seed = None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
         scenario: &str,
-        seed: u64,
+        seed: Option<u64>,
     ) -> Result<Bound<'py, PyArray1<f32>>> {
         guard(|| {
-            let scenario = build_scenario(scenario, seed, &self.params)?;
+            let seed = match (seed, self.last_seed) {
+                (Some(s), _) => s,
+                (None, Some(last)) => next_episode_seed(last),
+                (None, None) => {
+                    return Err(Error::argument(
+                        "the first reset needs a seed (later ones continue its chain)",
+                    ));
+                }
+            };
+            let source = ScenarioSource::parse(scenario, &self.params)?;
+            let scenario = source.scenario(seed)?;
             let mut obs = vec![0.0f32; self.env.observation_len()];
             self.env.reset(&scenario, seed, &mut obs)?;
+            self.last_seed = Some(seed);
             Ok(obs.into_pyarray(py))
         })
+    }
+
+    /// Seed of the last episode started (None before the first reset).
+    #[getter]
+    fn seed(&self) -> Option<u64> {
+        self.last_seed
     }
 
     /// Advances one decision interval. `action`: a float32 or float64 array of shape (2,) in
@@ -135,38 +131,7 @@ impl PyEnv {
     fn state<'py>(&mut self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         guard(|| {
             self.env.state_into(&mut self.state)?;
-            let s = &self.state;
-            let d = PyDict::new(py);
-            d.set_item(intern!(py, "time"), s.time)?;
-            macro_rules! put {
-                ($($key:literal => $field:ident),* $(,)?) => {
-                    $(d.set_item(intern!(py, $key), s.$field.clone().into_pyarray(py))?;)*
-                };
-            }
-            put!(
-                "ids" => ship_id,
-                "roles" => ship_role,
-                "encounters" => ship_encounter,
-                "x" => x,
-                "y" => y,
-                "headings" => heading,
-                "speeds" => speed,
-                "yaw_rates" => yaw_rate,
-                "vx" => vx,
-                "vy" => vy,
-                "lengths" => length,
-                "beams" => beam,
-                "collision_radii" => radius,
-                "disc_obstacles" => disc_obstacle,
-                "disc_x" => disc_x,
-                "disc_y" => disc_y,
-                "disc_radii" => disc_radius,
-                "polygon_obstacles" => polygon_obstacle,
-                "polygon_starts" => polygon_start,
-                "polygon_x" => polygon_x,
-                "polygon_y" => polygon_y,
-            );
-            Ok(d)
+            state_dict(py, &self.state)
         })
     }
 
@@ -212,9 +177,44 @@ impl PyEnv {
     }
 }
 
+/// An [`EnvState`] as a dict of numpy arrays (keys documented in `searoom.env`).
+pub(crate) fn state_dict<'py>(py: Python<'py>, s: &EnvState) -> Result<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(intern!(py, "time"), s.time)?;
+    macro_rules! put {
+        ($($key:literal => $field:ident),* $(,)?) => {
+            $(d.set_item(intern!(py, $key), s.$field.clone().into_pyarray(py))?;)*
+        };
+    }
+    put!(
+        "ids" => ship_id,
+        "roles" => ship_role,
+        "encounters" => ship_encounter,
+        "x" => x,
+        "y" => y,
+        "headings" => heading,
+        "speeds" => speed,
+        "yaw_rates" => yaw_rate,
+        "vx" => vx,
+        "vy" => vy,
+        "lengths" => length,
+        "beams" => beam,
+        "collision_radii" => radius,
+        "disc_obstacles" => disc_obstacle,
+        "disc_x" => disc_x,
+        "disc_y" => disc_y,
+        "disc_radii" => disc_radius,
+        "polygon_obstacles" => polygon_obstacle,
+        "polygon_starts" => polygon_start,
+        "polygon_x" => polygon_x,
+        "polygon_y" => polygon_y,
+    );
+    Ok(d)
+}
+
 /// A continuous action from a float array of shape (2,), or a discrete one from an int (a
 /// Python int, a numpy integer or a 0-d integer array); anything else is rejected.
-fn extract_action(obj: &Bound<'_, PyAny>, kind: ActionKind) -> Result<Action> {
+pub(crate) fn extract_action(obj: &Bound<'_, PyAny>, kind: ActionKind) -> Result<Action> {
     match kind {
         ActionKind::Continuous => {
             let arr = obj.cast::<PyUntypedArray>().map_err(|_| {
@@ -292,7 +292,7 @@ fn vec2<'py>(py: Python<'py>, v: Vec2) -> Bound<'py, PyArray1<f64>> {
     vec![v.x, v.y].into_pyarray(py)
 }
 
-fn terms_dict<'py>(py: Python<'py>, t: &RewardTerms) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn terms_dict<'py>(py: Python<'py>, t: &RewardTerms) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (name, value) in term_keys(py).iter().zip(t.as_array()) {
         d.set_item(name, value)?;
@@ -300,7 +300,7 @@ fn terms_dict<'py>(py: Python<'py>, t: &RewardTerms) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-fn term_keys(py: Python<'_>) -> [&Bound<'_, pyo3::types::PyString>; RewardTerms::COUNT] {
+pub(crate) fn term_keys(py: Python<'_>) -> [&Bound<'_, pyo3::types::PyString>; RewardTerms::COUNT] {
     [
         intern!(py, "progress"),
         intern!(py, "goal"),

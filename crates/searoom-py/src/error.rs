@@ -7,7 +7,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use searoom_geometry::GeometryError;
-use searoom_sim::{EnvError, ScenarioError, SimError};
+use searoom_sim::{BatchError, EnvError, ScenarioError, SimError};
 
 create_exception!(
     searoom._native,
@@ -52,6 +52,8 @@ pub(crate) enum Error {
     Py(PyErr),
     /// The environment core rejected a call.
     Env(EnvError),
+    /// A batch of environments rejected a call.
+    Batch(BatchError),
 }
 
 impl Error {
@@ -79,6 +81,12 @@ impl From<GeometryError> for Error {
 impl From<EnvError> for Error {
     fn from(e: EnvError) -> Self {
         Error::Env(e)
+    }
+}
+
+impl From<BatchError> for Error {
+    fn from(e: BatchError) -> Self {
+        Error::Batch(e)
     }
 }
 
@@ -120,6 +128,29 @@ impl From<Error> for PyErr {
                 InternalError::new_err(format!("internal error in searoom (please report it): {e}"))
             }
             Error::Env(e) => InvalidArgumentError::new_err(e.to_string()),
+            Error::Batch(e) => batch_error(e),
+        }
+    }
+}
+
+/// A batch error raises what the same error of one environment raises, its message naming
+/// the environment.
+fn batch_error(e: BatchError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        BatchError::Poisoned
+        | BatchError::Env {
+            error: EnvError::NotReset | EnvError::EpisodeOver,
+            ..
+        } => ResetNeededError::new_err(msg),
+        BatchError::Env {
+            error: EnvError::Sim(_),
+            ..
+        } => InternalError::new_err(format!(
+            "internal error in searoom (please report it): {msg}"
+        )),
+        BatchError::Argument { .. } | BatchError::Env { .. } | BatchError::Scenario { .. } => {
+            InvalidArgumentError::new_err(msg)
         }
     }
 }

@@ -5,6 +5,7 @@
 
 use pyo3::prelude::*;
 
+mod batch;
 mod cone;
 mod convert;
 mod disc;
@@ -33,6 +34,8 @@ fn _panic_for_tests(py: Python<'_>, detached: bool) -> error::Result<()> {
 mod _native {
     #[pymodule_export]
     use super::_panic_for_tests;
+    #[pymodule_export]
+    use crate::batch::PyBatch;
     #[pymodule_export]
     use crate::cone::{PyCone, PyVelocityObstacle, contains_batch};
     #[pymodule_export]

@@ -106,6 +106,8 @@ struct Slot {
     started: bool,
     /// [`Autoreset::NextStep`]: the episode ended last step; this step resets.
     pending_reset: bool,
+    /// Fault injection: the next step of this environment panics.
+    panic_next: bool,
 }
 
 /// N environments with contiguous outputs (see the module docs).
@@ -159,9 +161,12 @@ impl Batch {
             threads
         };
         let kind = config.action;
-        let env = Env::new(config, Shield::new(shield).map_err(EnvError::Config).map_err(
-            |error| BatchError::Env { index: 0, error },
-        )?)
+        let env = Env::new(
+            config,
+            Shield::new(shield)
+                .map_err(EnvError::Config)
+                .map_err(|error| BatchError::Env { index: 0, error })?,
+        )
         .map_err(|error| BatchError::Env { index: 0, error })?;
         let obs_len = env.observation_len();
         let slot = Slot {
@@ -169,6 +174,7 @@ impl Batch {
             seed: 0,
             started: false,
             pending_reset: false,
+            panic_next: false,
         };
         Ok(Self {
             slots: vec![slot; num_envs],
@@ -220,6 +226,16 @@ impl Batch {
     /// Seed of each environment's present (or last) episode.
     pub fn seeds(&self) -> impl ExactSizeIterator<Item = u64> + '_ {
         self.slots.iter().map(|s| s.seed)
+    }
+
+    /// Makes the next step of environment `index` panic inside the step (on the pool when the
+    /// batch runs there): the fault injection behind the tests that a panic in one world is an
+    /// error for the caller and poisons the batch.
+    #[doc(hidden)]
+    pub fn inject_panic(&mut self, index: usize) {
+        if let Some(slot) = self.slots.get_mut(index) {
+            slot.panic_next = true;
+        }
     }
 
     /// Replaces the scenario source; it applies from the next reset of each environment.
@@ -277,10 +293,16 @@ impl Batch {
     ) -> Result<(), BatchError> {
         let n = self.slots.len();
         if mask.len() != n {
-            return Err(argument("reset_mask", format!("has {} entries, expected {n}", mask.len())));
+            return Err(argument(
+                "reset_mask",
+                format!("has {} entries, expected {n}", mask.len()),
+            ));
         }
         if seeds.len() != n {
-            return Err(argument("seeds", format!("has {} entries, expected {n}", seeds.len())));
+            return Err(argument(
+                "seeds",
+                format!("has {} entries, expected {n}", seeds.len()),
+            ));
         }
         self.check_obs(obs_out)?;
         if self.poisoned && !mask.iter().all(|&m| m) {
@@ -335,7 +357,10 @@ impl Batch {
         if actions.len() != n {
             return Err(argument(
                 "actions",
-                format!("has {} entries, expected one per environment ({n})", actions.len()),
+                format!(
+                    "has {} entries, expected one per environment ({n})",
+                    actions.len()
+                ),
             ));
         }
         self.check_obs(obs_out)?;
@@ -424,7 +449,9 @@ fn start_episode(
     row: &mut [f32],
 ) -> Result<(), SlotError> {
     let scenario = source.scenario(seed).map_err(SlotError::Scenario)?;
-    slot.env.reset(&scenario, seed, row).map_err(SlotError::Env)?;
+    slot.env
+        .reset(&scenario, seed, row)
+        .map_err(SlotError::Env)?;
     slot.seed = seed;
     slot.started = true;
     slot.pending_reset = false;
@@ -433,9 +460,9 @@ fn start_episode(
 
 /// Ships and obstacles of a slot's world: the proxy of its step cost.
 fn slot_work(slot: &Slot) -> usize {
-    slot.env
-        .world()
-        .map_or(1, |w| 1 + w.targets().len() + w.obstacles().shield_disc_count())
+    slot.env.world().map_or(1, |w| {
+        1 + w.targets().len() + w.obstacles().shield_disc_count()
+    })
 }
 
 impl StepContext<'_> {
@@ -461,7 +488,9 @@ impl StepContext<'_> {
             .zip(outcomes.iter_mut().zip(ended.iter_mut()))
             .enumerate()
         {
-            (*out, *end) = self.step_one(slot, a, row, fin).map_err(|e| e.at(base + k))?;
+            (*out, *end) = self
+                .step_one(slot, a, row, fin)
+                .map_err(|e| e.at(base + k))?;
         }
         Ok(())
     }
@@ -475,6 +504,9 @@ impl StepContext<'_> {
         row: &mut [f32],
         final_row: &mut [f32],
     ) -> Result<(Option<StepOutcome>, bool), SlotError> {
+        if std::mem::take(&mut slot.panic_next) {
+            panic!("deliberate panic in a world (fault injection)");
+        }
         if slot.pending_reset {
             let seed = next_episode_seed(slot.seed);
             start_episode(slot, self.source, seed, row)?;

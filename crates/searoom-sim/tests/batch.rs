@@ -32,7 +32,14 @@ struct Single {
     obs: Vec<f32>,
 }
 
-fn compare(family: &str, n: usize, steps: usize, mode: Autoreset, threads: usize, kind: ActionKind) {
+fn compare(
+    family: &str,
+    n: usize,
+    steps: usize,
+    mode: Autoreset,
+    threads: usize,
+    kind: ActionKind,
+) {
     let params = FamilyParams {
         n_ships: 4,
         ..FamilyParams::default()
@@ -51,12 +58,17 @@ fn compare(family: &str, n: usize, steps: usize, mode: Autoreset, threads: usize
             let mut env = Env::new(config(kind), Shield::new(shield).unwrap()).unwrap();
             let seed = first_seed + i as u64;
             let mut o = vec![0.0f32; d];
-            env.reset(&source.scenario(seed).unwrap(), seed, &mut o).unwrap();
+            env.reset(&source.scenario(seed).unwrap(), seed, &mut o)
+                .unwrap();
             Single { env, seed, obs: o }
         })
         .collect();
     for (i, s) in singles.iter().enumerate() {
-        assert_eq!(bits(&obs[i * d..(i + 1) * d]), bits(&s.obs), "reset obs of env {i}");
+        assert_eq!(
+            bits(&obs[i * d..(i + 1) * d]),
+            bits(&s.obs),
+            "reset obs of env {i}"
+        );
     }
 
     let mut pending = vec![false; n];
@@ -67,7 +79,9 @@ fn compare(family: &str, n: usize, steps: usize, mode: Autoreset, threads: usize
         for (i, s) in singles.iter_mut().enumerate() {
             let expect: Option<StepOutcome> = if pending[i] {
                 s.seed = next_episode_seed(s.seed);
-                s.env.reset(&source.scenario(s.seed).unwrap(), s.seed, &mut s.obs).unwrap();
+                s.env
+                    .reset(&source.scenario(s.seed).unwrap(), s.seed, &mut s.obs)
+                    .unwrap();
                 pending[i] = false;
                 None
             } else {
@@ -88,9 +102,17 @@ fn compare(family: &str, n: usize, steps: usize, mode: Autoreset, threads: usize
                 }
                 Some(out)
             };
-            assert_eq!(batch.outcomes()[i], expect, "outcome of env {i} at step {step}");
+            assert_eq!(
+                batch.outcomes()[i],
+                expect,
+                "outcome of env {i} at step {step}"
+            );
             let ended = expect.is_some_and(|o| o.terminated || o.truncated);
-            assert_eq!(batch.ended()[i], ended, "ended flag of env {i} at step {step}");
+            assert_eq!(
+                batch.ended()[i],
+                ended,
+                "ended flag of env {i} at step {step}"
+            );
             let row = &obs[i * d..(i + 1) * d];
             assert_eq!(bits(row), bits(&s.obs), "obs of env {i} at step {step}");
         }
@@ -98,7 +120,10 @@ fn compare(family: &str, n: usize, steps: usize, mode: Autoreset, threads: usize
         let expect: Vec<u64> = singles.iter().map(|s| s.seed).collect();
         assert_eq!(seeds, expect);
     }
-    assert!(endings > 0, "{family}: no episode ended in {steps} steps; the test saw no autoreset");
+    assert!(
+        endings > 0,
+        "{family}: no episode ended in {steps} steps; the test saw no autoreset"
+    );
 }
 
 fn bits(x: &[f32]) -> Vec<u32> {
@@ -107,17 +132,38 @@ fn bits(x: &[f32]) -> Vec<u32> {
 
 #[test]
 fn next_step_batch_matches_independent_environments_serially() {
-    compare("head_on", 6, 900, Autoreset::NextStep, 1, ActionKind::Continuous);
+    compare(
+        "head_on",
+        6,
+        900,
+        Autoreset::NextStep,
+        1,
+        ActionKind::Continuous,
+    );
 }
 
 #[test]
 fn next_step_batch_matches_independent_environments_on_the_pool() {
-    compare("mixed", 64, 700, Autoreset::NextStep, 2, ActionKind::Continuous);
+    compare(
+        "mixed",
+        64,
+        700,
+        Autoreset::NextStep,
+        2,
+        ActionKind::Continuous,
+    );
 }
 
 #[test]
 fn same_step_batch_matches_independent_environments_on_the_pool() {
-    compare("mixed", 64, 700, Autoreset::SameStep, 2, ActionKind::Discrete);
+    compare(
+        "mixed",
+        64,
+        700,
+        Autoreset::SameStep,
+        2,
+        ActionKind::Discrete,
+    );
 }
 
 #[test]
@@ -133,10 +179,19 @@ fn time_limit_truncations_autoreset_like_terminations() {
     sc.time_limit = 30.0;
     let source = ScenarioSource::Fixed(Box::new(sc));
     let cfg = config(ActionKind::Discrete);
-    let mut batch =
-        Batch::new(4, cfg, ShieldConfig::default(), source, Autoreset::SameStep, 1).unwrap();
+    let mut batch = Batch::new(
+        4,
+        cfg,
+        ShieldConfig::default(),
+        source,
+        Autoreset::SameStep,
+        1,
+    )
+    .unwrap();
     let mut obs = vec![0.0f32; 4 * batch.observation_len()];
-    batch.reset(&[Some(1), Some(2), Some(3), Some(4)], &mut obs).unwrap();
+    batch
+        .reset(&[Some(1), Some(2), Some(3), Some(4)], &mut obs)
+        .unwrap();
     let hold = vec![Action::Discrete(0); 4];
     let mut truncations = 0;
     for _ in 0..95 {
@@ -147,8 +202,14 @@ fn time_limit_truncations_autoreset_like_terminations() {
             truncations += usize::from(o.truncated);
         }
     }
-    assert_eq!(truncations, 4 * 3, "each environment truncated at 30, 60 and 90 s");
-    let chained: Vec<u64> = (1..=4).map(|s| (0..3).fold(s, |s, _| next_episode_seed(s))).collect();
+    assert_eq!(
+        truncations,
+        4 * 3,
+        "each environment truncated at 30, 60 and 90 s"
+    );
+    let chained: Vec<u64> = (1..=4)
+        .map(|s| (0..3).fold(s, |s, _| next_episode_seed(s)))
+        .collect();
     assert_eq!(batch.seeds().collect::<Vec<_>>(), chained);
 }
 
@@ -156,12 +217,21 @@ fn time_limit_truncations_autoreset_like_terminations() {
 fn a_bad_action_leaves_every_environment_unstepped() {
     let source = ScenarioSource::parse("crossing_give_way", &FamilyParams::default()).unwrap();
     let cfg = config(ActionKind::Continuous);
-    let mut batch =
-        Batch::new(3, cfg, ShieldConfig::default(), source, Autoreset::NextStep, 1).unwrap();
+    let mut batch = Batch::new(
+        3,
+        cfg,
+        ShieldConfig::default(),
+        source,
+        Autoreset::NextStep,
+        1,
+    )
+    .unwrap();
     let d = batch.observation_len();
     let mut obs = vec![0.0f32; 3 * d];
     batch.reset(&[Some(5), Some(6), Some(7)], &mut obs).unwrap();
-    let before: Vec<f64> = (0..3).map(|i| batch.env(i).unwrap().world().unwrap().time()).collect();
+    let before: Vec<f64> = (0..3)
+        .map(|i| batch.env(i).unwrap().world().unwrap().time())
+        .collect();
     let good = Action::Continuous([0.0, 0.0]);
     for (bad, index) in [
         (Action::Continuous([f64::NAN, 0.0]), 2),
@@ -171,13 +241,36 @@ fn a_bad_action_leaves_every_environment_unstepped() {
         let mut actions = vec![good; 3];
         actions[index] = bad;
         let err = batch.step(&actions, &mut obs).unwrap_err();
-        assert!(matches!(err, BatchError::Env { index: i, .. } if i == index), "{err}");
+        assert!(
+            matches!(err, BatchError::Env { index: i, .. } if i == index),
+            "{err}"
+        );
     }
     let err = batch.step(&[good; 2], &mut obs).unwrap_err();
-    assert!(matches!(err, BatchError::Argument { field: "actions", .. }), "{err}");
+    assert!(
+        matches!(
+            err,
+            BatchError::Argument {
+                field: "actions",
+                ..
+            }
+        ),
+        "{err}"
+    );
     let err = batch.step(&[good; 3], &mut obs[..d]).unwrap_err();
-    assert!(matches!(err, BatchError::Argument { field: "obs_out", .. }), "{err}");
-    let after: Vec<f64> = (0..3).map(|i| batch.env(i).unwrap().world().unwrap().time()).collect();
+    assert!(
+        matches!(
+            err,
+            BatchError::Argument {
+                field: "obs_out",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let after: Vec<f64> = (0..3)
+        .map(|i| batch.env(i).unwrap().world().unwrap().time())
+        .collect();
     assert_eq!(before, after);
     batch.step(&[good; 3], &mut obs).unwrap();
 }
@@ -189,18 +282,36 @@ fn bad_batch_arguments_are_errors() {
     let sh = ShieldConfig::default();
     for n in [0, searoom_sim::batch::MAX_ENVS + 1] {
         let err = Batch::new(n, cfg.clone(), sh, source.clone(), Autoreset::NextStep, 0);
-        assert!(matches!(err, Err(BatchError::Argument { field: "num_envs", .. })));
+        assert!(matches!(
+            err,
+            Err(BatchError::Argument {
+                field: "num_envs",
+                ..
+            })
+        ));
     }
     let mut batch = Batch::new(2, cfg, sh, source, Autoreset::NextStep, 0).unwrap();
     let mut obs = vec![0.0f32; 2 * batch.observation_len()];
     let step = batch.step(&[Action::Continuous([0.0, 0.0]); 2], &mut obs);
-    assert!(matches!(step, Err(BatchError::Env { error: EnvError::NotReset, .. })));
+    assert!(matches!(
+        step,
+        Err(BatchError::Env {
+            error: EnvError::NotReset,
+            ..
+        })
+    ));
     let err = batch.reset(&[Some(1), None], &mut obs).unwrap_err();
-    assert!(matches!(err, BatchError::Argument { field: "seeds", .. }), "{err}");
+    assert!(
+        matches!(err, BatchError::Argument { field: "seeds", .. }),
+        "{err}"
+    );
     batch.reset(&[Some(1), Some(2)], &mut obs).unwrap();
     // Seeds continue the chains once every environment has run.
     batch.reset(&[None, Some(9)], &mut obs).unwrap();
-    assert_eq!(batch.seeds().collect::<Vec<_>>(), vec![next_episode_seed(1), 9]);
+    assert_eq!(
+        batch.seeds().collect::<Vec<_>>(),
+        vec![next_episode_seed(1), 9]
+    );
 }
 
 #[test]
@@ -213,8 +324,15 @@ fn disabled_autoreset_needs_a_masked_reset() {
     sc.time_limit = 5.0;
     let source = ScenarioSource::Fixed(Box::new(sc));
     let cfg = config(ActionKind::Discrete);
-    let mut batch =
-        Batch::new(2, cfg, ShieldConfig::default(), source, Autoreset::Disabled, 1).unwrap();
+    let mut batch = Batch::new(
+        2,
+        cfg,
+        ShieldConfig::default(),
+        source,
+        Autoreset::Disabled,
+        1,
+    )
+    .unwrap();
     let d = batch.observation_len();
     let mut obs = vec![0.0f32; 2 * d];
     batch.reset(&[Some(1), Some(2)], &mut obs).unwrap();
@@ -224,9 +342,20 @@ fn disabled_autoreset_needs_a_masked_reset() {
     }
     assert_eq!(batch.ended(), &[true, true]);
     let err = batch.step(&hold, &mut obs).unwrap_err();
-    assert!(matches!(err, BatchError::Env { error: EnvError::EpisodeOver, .. }), "{err}");
+    assert!(
+        matches!(
+            err,
+            BatchError::Env {
+                error: EnvError::EpisodeOver,
+                ..
+            }
+        ),
+        "{err}"
+    );
     let keep = obs[d..].to_vec();
-    batch.reset_masked(&[true, false], &[None, None], &mut obs).unwrap();
+    batch
+        .reset_masked(&[true, false], &[None, None], &mut obs)
+        .unwrap();
     assert_eq!(obs[d..], keep[..], "the unmasked row is untouched");
     let err = batch.step(&hold, &mut obs).unwrap_err();
     assert!(matches!(err, BatchError::Env { index: 1, .. }), "{err}");
