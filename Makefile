@@ -20,7 +20,7 @@ $(PY):
 	$(PY) -m pip install --quiet --disable-pip-version-check uv
 
 $(STAMP): pyproject.toml | $(PY)
-	$(UV) pip install --quiet --python $(PY) -r pyproject.toml --extra test --extra train
+	$(UV) pip install --quiet --python $(PY) -r pyproject.toml --extra test --extra train --extra render
 	touch $@
 
 deps: $(STAMP)

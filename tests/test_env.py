@@ -434,7 +434,7 @@ def test_unknown_kwargs_list_the_valid_names():
         ({"shield_config": {"rnage": 1.0}}, "rnage"),
         ({"n_ships": 0}, "n_ships"),
         ({"family_params": {"behavior": "colreg"}}, "behavior"),
-        ({"render_mode": "human"}, "render"),
+        ({"render_mode": "humans"}, "render_mode"),
         ({"scenario": 3}, "scenario"),
     ],
 )

@@ -21,6 +21,7 @@ __all__ = [
     "Env",
     "InternalError",
     "InvalidArgumentError",
+    "Renderer",
     "ResetNeededError",
     "SearoomError",
     "Vcs",
@@ -320,3 +321,53 @@ class Env:
         """The sensing range of the present episode (m)."""
     def feature_names(self) -> list[str]:
         """Names of every observation feature, in order."""
+
+@final
+class Renderer:
+    """Pictures of an environment. view: "follow" (centred on own ship, span metres across
+    the shorter side) or "fit" (the scenario's bounds, or everything in it); trail_length:
+    positions kept per ship (0: none); panel: whether to draw the velocity inset."""
+
+    def __new__(
+        cls,
+        width: int = 600,
+        height: int = 600,
+        view: str = "follow",
+        span: float = 1000.0,
+        trail_length: int = 200,
+        panel: bool = True,
+    ) -> Renderer: ...
+    def record(self, env: Env) -> None:
+        """Appends every ship's present position to its trail (after each reset and step)."""
+    def clear(self) -> None:
+        """Forgets the trails (a new episode)."""
+    def render(
+        self, env: Env, commanded: _Vec | None = None, executed: _Vec | None = None
+    ) -> NDArray[np.uint8]:
+        """The present state of env as a new (height, width, 3) uint8 RGB array; commanded
+        and executed (m/s over ground) are drawn in the inset when given."""
+    def view_transform(self) -> tuple[tuple[float, float], float, tuple[float, float]]:
+        """The last picture's world-to-pixel map: (center (m), scale (px/m), origin (px))."""
+    def panel_layout(
+        self,
+    ) -> tuple[tuple[int, int, int, int], float, tuple[float, float]]:
+        """The last picture's inset: (rect (x0, y0, x1, y1) px, scale (px per m/s), origin
+        (px of zero velocity))."""
+    @property
+    def width(self) -> int:
+        """Image width (px)."""
+    @property
+    def height(self) -> int:
+        """Image height (px)."""
+    @property
+    def view(self) -> str:
+        """The view: "follow" or "fit"."""
+    @property
+    def span(self) -> float:
+        """Metres across the shorter side in the "follow" view."""
+    @property
+    def trail_length(self) -> int:
+        """Positions kept per ship (0: no trails)."""
+    @property
+    def panel(self) -> bool:
+        """Whether the velocity inset is drawn."""

@@ -25,6 +25,8 @@ DISCRETE_ACTIONS: tuple[str, ...] = tuple(_native.discrete_action_names())
 _SHIELD_MODES = ("hivo", "vo", "ivo", "off")
 _ACTION_TYPES = ("continuous", "discrete")
 _INFLATIONS = ("d_safe", "adaptive", "none")
+_RENDER_MODES = ("human", "rgb_array")
+_RENDER_VIEWS = ("follow", "fit")
 
 # Definitions of the reward terms (the Rust reward module has the full formulas).
 _TERM_DEFINITIONS = {
@@ -159,6 +161,32 @@ class SearoomEnv(gym.Env):
     `n_rules`; events: `collision`, `collisions`, `near_miss`, `near_misses`,
     `goal_reached`, `out_of_bounds`, `time_limit`, `goal_distance` (m), `step`, `time` (s).
 
+    ## Rendering
+
+    `render_mode="rgb_array"`: `render()` returns the present state as a new
+    `(height, width, 3)` uint8 RGB array, drawn in Rust (`searoom-render`, about a
+    millisecond at 600 x 600): water, the scenario's box, static obstacles, every ship as an
+    oriented hull to scale with its collision disc (hulls of small craft are drawn at least
+    12 px long), a velocity line, a trail of its last `render_trail` positions, own ship's
+    goal, own ship's encounter role with each ship (head-on, give-way, stand-on, overtaking,
+    overtaken), a scale bar and the time. North is up. The inset (top right, `render_panel`)
+    is the velocity space of the paper's figure 2: own ship's VCS for the coming interval
+    (green), the cones of the sensed contacts (the shield's kind and horizon, VO when the
+    shield is off; combined hull radius without the shield's inflation; VO parts red, IVO
+    parts orange), own present velocity (dot), and the last step's commanded (blue ring) and
+    executed (magenta dot) velocities.
+
+    `render_mode="human"`: the same picture in a pygame window, updated on every `reset` and
+    `step` at most `metadata["render_fps"]` times per second; `render()` returns None.
+    Without a display (no `DISPLAY`/`WAYLAND_DISPLAY` on Linux, or SDL's `dummy` driver) the
+    constructor raises `InvalidArgumentError` saying so.
+
+    Trails are recorded on every step while a render mode is set, so a video shows them
+    whenever `render()` is called. Rendering reads the state only: an episode is the same
+    with and without it. Videos: `gymnasium.wrappers.RecordVideo` (at
+    `metadata["render_fps"]` = {render_fps} frames per second), or
+    `searoom.render.write_video(frames, "episode.mp4")` (MP4 or GIF by the suffix).
+
     ## Arguments
 
     ```python
@@ -183,7 +211,12 @@ class SearoomEnv(gym.Env):
       `keep_speed_fraction`, `stand_on_act_tcpa`).
     - `shield_horizon=120` (s), `inflation="d_safe"` (`"adaptive"`, `"none"`),
       `colreg_constraints=True`; `shield_config`: any other shield field.
-    - `render_mode=None`: the only value accepted for now.
+    - `render_mode=None`: `"rgb_array"` or `"human"` (see Rendering).
+    - `render_size=(600, 600)`: `(width, height)` of the picture (px, each 1 to 16384).
+    - `render_view="follow"`: centred on own ship, `render_span` metres across the
+      picture's shorter side; `"fit"`: the scenario's bounds (or everything in it).
+    - `render_span=1000` (m), `render_trail=200` (positions per ship; 0: no trails),
+      `render_panel=True` (the velocity inset).
 
     Unknown arguments raise `TypeError` listing the valid ones; bad values raise
     `InvalidArgumentError` naming the field.
@@ -197,10 +230,10 @@ class SearoomEnv(gym.Env):
 
     ## Version History
 
-    - v0: initial version. No rendering yet (`render_mode` must be `None`).
+    - v0: initial version; render modes `rgb_array` and `human`.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": list(_RENDER_MODES), "render_fps": 10}
 
     _ARGS: ClassVar[tuple[str, ...]] = (
         "scenario",
@@ -218,6 +251,11 @@ class SearoomEnv(gym.Env):
         "colreg_constraints",
         "shield_config",
         "render_mode",
+        "render_size",
+        "render_view",
+        "render_span",
+        "render_trail",
+        "render_panel",
     )
 
     def __init__(
@@ -238,6 +276,11 @@ class SearoomEnv(gym.Env):
         colreg_constraints: bool = True,
         shield_config: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        render_size: tuple[int, int] = (600, 600),
+        render_view: str = "follow",
+        render_span: float = 1000.0,
+        render_trail: int = 200,
+        render_panel: bool = True,
         **unknown: Any,
     ) -> None:
         if unknown:
@@ -252,10 +295,13 @@ class SearoomEnv(gym.Env):
             )
         if inflation not in _INFLATIONS:
             raise InvalidArgumentError(f"inflation={inflation!r}: expected one of {_INFLATIONS}")
-        if render_mode is not None:
+        if render_mode is not None and render_mode not in _RENDER_MODES:
             raise InvalidArgumentError(
-                f"render_mode={render_mode!r}: rendering is not implemented yet; use None"
+                f"render_mode={render_mode!r}: expected None or one of {_RENDER_MODES}"
             )
+        self._renderer = _make_renderer(
+            render_size, render_view, render_span, render_trail, render_panel
+        )
         self._kwargs = {name: value for name, value in locals().items() if name in self._ARGS}
         config = {
             "k_obstacles": k_obstacles,
@@ -278,6 +324,13 @@ class SearoomEnv(gym.Env):
         )
         self._scenario = _scenario_source(scenario)
         self.render_mode = render_mode
+        # The last step's (commanded, executed) velocities, for the inset.
+        self._velocities: tuple[Any, Any] | None = None
+        self._window: Any = None
+        if render_mode == "human":
+            from searoom.render import require_display
+
+            require_display()
         n = self._native.observation_len
         self.observation_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         if action_type == "discrete":
@@ -305,11 +358,24 @@ class SearoomEnv(gym.Env):
         obs = self._native.reset(scenario, native_seed)
         # Kept only once it has built a world, so a bad one does not stick.
         self._scenario = scenario
+        if self.render_mode is not None:
+            self._velocities = None
+            self._renderer.clear()
+            self._renderer.record(self._native)
+            if self.render_mode == "human":
+                self.render()
         return obs, {}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One decision interval; raises `ResetNeededError` before `reset` or after the end."""
-        return self._native.step(action)
+        out = self._native.step(action)
+        if self.render_mode is not None:
+            shield = out[4]["shield"]
+            self._velocities = (shield["commanded"], shield["executed"])
+            self._renderer.record(self._native)
+            if self.render_mode == "human":
+                self.render()
+        return out
 
     def state(self) -> dict[str, Any]:
         """The true state as numpy arrays. Ships (own ship first): `ids` (uint32), `roles`
@@ -331,9 +397,34 @@ class SearoomEnv(gym.Env):
         """The sensing range of the present episode (m)."""
         return self._native.sensing_range
 
-    def render(self) -> None:
-        """No rendering yet; `render_mode` is always None."""
+    def render(self) -> np.ndarray | None:
+        """The present state as an `(H, W, 3)` uint8 array (`render_mode="rgb_array"`), shown
+        in the window (`"human"`, returns None), or None without a render mode. Raises
+        `ResetNeededError` before the first `reset`."""
+        if self.render_mode is None:
+            gym.logger.warn(
+                "SearoomEnv.render() without a render mode; pass render_mode='rgb_array' or "
+                "'human' to the constructor"
+            )
+            return None
+        commanded, executed = self._velocities or (None, None)
+        frame = self._renderer.render(self._native, commanded, executed)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            from searoom.render import HumanWindow
+
+            r = self._renderer
+            self._window = HumanWindow(r.width, r.height, self.metadata["render_fps"])
+        self._window.show(frame)
         return None
+
+    def close(self) -> None:
+        """Closes the window of `render_mode="human"`, if one is open."""
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+        super().close()
 
     def __getstate__(self) -> dict[str, Any]:
         # The native object does not pickle: it is rebuilt from the arguments.
@@ -346,10 +437,52 @@ class SearoomEnv(gym.Env):
 
 
 SearoomEnv.__doc__ = (SearoomEnv.__doc__ or "").format(
+    render_fps=SearoomEnv.metadata["render_fps"],
     n_discrete=len(DISCRETE_ACTIONS),
     families=", ".join(f"`{f}`" for f in FAMILIES),
     **{k: v.replace("\n", "\n    ") for k, v in _doc_tables().items()},
 )
+
+
+def _make_renderer(size: Any, view: Any, span: Any, trail: Any, panel: Any) -> _native.Renderer:
+    """The native renderer of the render arguments, each checked (it holds no image until the
+    first picture, so every environment has one)."""
+    if (
+        isinstance(size, str | bytes)
+        or not hasattr(size, "__len__")
+        or len(size) != 2
+        or not all(_is_int(v) for v in size)
+    ):
+        raise InvalidArgumentError(f"render_size={size!r}: expected (width, height), two ints")
+    if view not in _RENDER_VIEWS:
+        raise InvalidArgumentError(f"render_view={view!r}: expected one of {_RENDER_VIEWS}")
+    if isinstance(span, bool) or not isinstance(span, int | float | np.number):
+        raise InvalidArgumentError(f"render_span={span!r}: expected a number (m)")
+    if not _is_int(trail):
+        raise InvalidArgumentError(f"render_trail={trail!r}: expected an int")
+    if not isinstance(panel, bool | np.bool_):
+        raise InvalidArgumentError(f"render_panel={panel!r}: expected a bool")
+    try:
+        return _native.Renderer(
+            int(size[0]), int(size[1]), view, float(span), int(trail), bool(panel)
+        )
+    except InvalidArgumentError as e:
+        # The native message names its own arguments; name the environment's.
+        names = {
+            "width": "render_size[0]",
+            "height": "render_size[1]",
+            "span": "render_span",
+            "trail_length": "render_trail",
+        }
+        msg = str(e)
+        for native, public in names.items():
+            if msg.startswith(native + "="):
+                msg = public + msg[len(native) :]
+        raise InvalidArgumentError(msg) from None
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
 
 
 def _dumps(what: str, value: Any) -> str:

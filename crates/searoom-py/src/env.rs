@@ -212,6 +212,13 @@ impl PyEnv {
     }
 }
 
+impl PyEnv {
+    /// The environment core, for the renderer (read only).
+    pub(crate) fn core(&self) -> &Env<Shield> {
+        &self.env
+    }
+}
+
 /// A continuous action from a float array of shape (2,), or a discrete one from an int (a
 /// Python int, a numpy integer or a 0-d integer array); anything else is rejected.
 fn extract_action(obj: &Bound<'_, PyAny>, kind: ActionKind) -> Result<Action> {

@@ -1,7 +1,7 @@
 //! `searoom._native`: thin pyo3 bindings of the searoom crates. Every entry point converts its
 //! arguments, calls the geometry or simulation crate and converts the result; errors become
 //! `InvalidArgumentError`, panics `InternalError` (see `error.rs`). The Python API is
-//! `searoom.geometry` and `searoom.env`.
+//! `searoom.geometry` and `searoom.env`; pictures are `Renderer`'s (`render.rs`).
 
 use pyo3::prelude::*;
 
@@ -10,6 +10,7 @@ mod convert;
 mod disc;
 mod env;
 mod error;
+mod render;
 mod safety;
 mod select;
 mod vcs;
@@ -46,6 +47,8 @@ mod _native {
     };
     #[pymodule_export]
     use crate::error::{InternalError, InvalidArgumentError, ResetNeededError, SearoomError};
+    #[pymodule_export]
+    use crate::render::PyRenderer;
     #[pymodule_export]
     use crate::safety::{PyAdaptiveRadius, collision_distance, d_safe};
     #[pymodule_export]
