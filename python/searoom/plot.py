@@ -102,10 +102,11 @@ def plot_episode_log(log: Mapping[str, Any] | str | os.PathLike[str], ax: Any = 
         ax.plot([gx], [gy], marker="*", ms=14, color=_GOAL, ls="none", label="goal")
 
     own_id = next((sid for sid, (role, _) in tracks.items() if role == "ego"), None)
+    first_traffic = next((sid for sid in tracks if sid != own_id), None)
     for sid, (_, c) in tracks.items():
         own = sid == own_id
         colour = _OWN if own else _TRAFFIC
-        label = "own ship" if own else None
+        label = "own ship" if own else "traffic" if sid == first_traffic else None
         ax.plot(
             c["x"],
             c["y"],
@@ -231,6 +232,7 @@ def _draw_cpa(ax: Any, log: Mapping[str, Any]) -> None:
             fontsize=8,
             color="#333333",
             gid=f"cpa-label-{sid}",
+            bbox={"boxstyle": "round,pad=0.2", "fc": "white", "alpha": 0.75, "lw": 0},
         )
 
 
