@@ -169,8 +169,11 @@ impl Canvas {
                 continue;
             }
             let d = dir * (yb - ya);
-            let xa = p[0] + (ya - p[1]) * slope;
-            let xb = p[0] + (yb - p[1]) * slope;
+            // Rounding may carry an interpolated x past an end (one clamped to a clip side,
+            // e.g. to a hair below 0): keep it within the edge's own x range.
+            let (ex0, ex1) = (p[0].min(q[0]), p[0].max(q[0]));
+            let xa = (p[0] + (ya - p[1]) * slope).clamp(ex0, ex1);
+            let xb = (p[0] + (yb - p[1]) * slope).clamp(ex0, ex1);
             let (x0, x1) = if xa < xb { (xa, xb) } else { (xb, xa) };
             xmin = xmin.min(x0);
             xmax = xmax.max(x1);
@@ -324,6 +327,28 @@ mod tests {
         let (a, b, d) = ([1.3f32, 2.1], [37.7f32, 9.4], [12.2f32, 35.9]);
         let want = 0.5 * ((b[0] - a[0]) * (d[1] - a[1]) - (d[0] - a[0]) * (b[1] - a[1])).abs();
         assert!((got - want).abs() < 2.0, "{got} vs {want}");
+        assert!(c.acc.iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn edges_crossing_the_clip_sides_never_leave_the_buffer() {
+        // Interpolated x can round past an end clamped to a clip side (a hair below 0 at
+        // the left edge); many shapes cut by both sides at odd slopes must fill cleanly.
+        let mut c = Canvas::new(32, 24);
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = move || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32
+        };
+        for clip in [None, Some(Clip { x0: 5, y0: 3, x1: 20, y1: 18 })] {
+            c.set_clip(clip);
+            for _ in 0..20_000 {
+                let pts: [Px; 3] =
+                    std::array::from_fn(|_| [next() * 60.0 - 14.0, next() * 40.0 - 8.0]);
+                c.contour(&pts);
+                c.fill(Rgb([255, 255, 255]), 1.0);
+            }
+        }
         assert!(c.acc.iter().all(|&v| v == 0.0));
     }
 
