@@ -120,9 +120,9 @@ impl PyRenderer {
     ) -> Result<Bound<'py, PyArray3<u8>>> {
         guard(|| {
             let core = env.core();
-            let world = core.world().ok_or_else(|| {
-                Error::Py(ResetNeededError::new_err("call reset before render"))
-            })?;
+            let world = core
+                .world()
+                .ok_or_else(|| Error::Py(ResetNeededError::new_err("call reset before render")))?;
             let shield = core.filter().config();
             let range = shield
                 .range
@@ -176,7 +176,9 @@ impl PyRenderer {
         guard(|| {
             let r = self.last()?;
             if !self.panel {
-                return Err(Error::argument("this renderer draws no inset (panel=False)"));
+                return Err(Error::argument(
+                    "this renderer draws no inset (panel=False)",
+                ));
             }
             let l = r.panel_layout(&self.frame);
             Ok((

@@ -340,7 +340,15 @@ mod tests {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
             (seed >> 8) as f32 / (1u32 << 24) as f32
         };
-        for clip in [None, Some(Clip { x0: 5, y0: 3, x1: 20, y1: 18 })] {
+        for clip in [
+            None,
+            Some(Clip {
+                x0: 5,
+                y0: 3,
+                x1: 20,
+                y1: 18,
+            }),
+        ] {
             c.set_clip(clip);
             for _ in 0..20_000 {
                 let pts: [Px; 3] =
