@@ -3,6 +3,7 @@ cones against the geometry crate, RecordVideo and write_video files read back, b
 human mode without a display, and rendering leaving episodes unchanged."""
 
 import math
+import pickle
 import warnings
 
 import gymnasium as gym
@@ -437,3 +438,36 @@ def test_write_video_rejects_bad_input(tmp_path):
             write_video([frame], tmp_path / "x.gif", fps=fps)
     with pytest.raises(FileNotFoundError, match="no folder"):
         write_video([frame], tmp_path / "missing" / "x.gif")
+
+
+@pytest.mark.parametrize("env_id", sorted(searoom.ENV_IDS))
+def test_every_id_renders_random_episodes(env_id):
+    """Random episodes at odd and tiny sizes, in both views, draw without an internal error."""
+    for size, view in [((97, 61), "follow"), ((130, 200), "fit"), ((1, 1), "follow")]:
+        env = gym.make(env_id, render_mode="rgb_array", render_size=size, render_view=view)
+        env.reset(seed=len(env_id))
+        env.action_space.seed(1)
+        for _ in range(80):
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            frame = env.render()
+            assert frame.shape == (size[1], size[0], 3)
+            if terminated or truncated:
+                env.reset()
+
+
+def test_a_rendering_env_pickles_and_vectorises():
+    env = SearoomEnv("multi_ship", render_mode="rgb_array", render_size=(64, 48), render_trail=0)
+    env.reset(seed=0)
+    copy = pickle.loads(pickle.dumps(env))
+    copy.reset(seed=0)
+    np.testing.assert_array_equal(copy.render(), env.render())
+    vec = gym.make_vec(
+        "searoom/HeadOn-v0",
+        num_envs=2,
+        vectorization_mode="vector_entry_point",
+        render_mode="rgb_array",
+        render_size=(64, 48),
+    )
+    vec.reset(seed=[0, 1])
+    frames = vec.render()
+    assert len(frames) == 2 and all(f.shape == (48, 64, 3) for f in frames)
