@@ -172,9 +172,10 @@ class SearoomEnv(gym.Env):
     overtaken), a scale bar and the time. North is up. The inset (top right, `render_panel`)
     is the velocity space of the paper's figure 2: own ship's VCS for the coming interval
     (green), the cones of the sensed contacts (the shield's kind and horizon, VO when the
-    shield is off; combined hull radius without the shield's inflation; VO parts red, IVO
-    parts orange), own present velocity (dot), and the last step's commanded (blue ring) and
-    executed (magenta dot) velocities.
+    shield is off; combined hull radius without the shield's inflation, and the full horizon
+    where a stand-on hold truncates a cone earlier; VO parts red, IVO parts orange), own
+    present velocity (dot), and the last step's commanded (blue ring) and executed (magenta
+    dot) velocities.
 
     `render_mode="human"`: the same picture in a pygame window, updated on every `reset` and
     `step` at most `metadata["render_fps"]` times per second; `render()` returns None.

@@ -11,6 +11,13 @@ use crate::convert::V2;
 use crate::env::PyEnv;
 use crate::error::{Error, ResetNeededError, Result, guard};
 
+/// A pixel or world point as Python sees it.
+type Point = (f64, f64);
+/// `(center, scale, origin)` of a transform.
+type TransformTuple = (Point, f64, Point);
+/// `((x0, y0, x1, y1), scale, origin)` of the inset.
+type PanelTuple = ((usize, usize, usize, usize), f64, Point);
+
 /// Largest accepted image side (px): 16 k is beyond any screen or video codec's usual limit.
 const MAX_SIDE: usize = 16_384;
 
@@ -161,7 +168,7 @@ impl PyRenderer {
 
     /// How the last picture maps the world to pixels: (center (m), scale (px per m), origin
     /// (px)), `px = origin.x + (x - center.x) scale`, `py = origin.y - (y - center.y) scale`.
-    fn view_transform(&self) -> Result<((f64, f64), f64, (f64, f64))> {
+    fn view_transform(&self) -> Result<TransformTuple> {
         guard(|| {
             let r = self.last()?;
             let t = r.view_transform(&self.frame);
@@ -171,8 +178,7 @@ impl PyRenderer {
 
     /// Where the last picture's inset is and how it maps velocities to pixels: (rect (x0, y0,
     /// x1, y1) px, scale (px per m/s), origin (px of zero velocity)).
-    #[allow(clippy::type_complexity)] // a layout tuple
-    fn panel_layout(&self) -> Result<((usize, usize, usize, usize), f64, (f64, f64))> {
+    fn panel_layout(&self) -> Result<PanelTuple> {
         guard(|| {
             let r = self.last()?;
             if !self.panel {
