@@ -11,7 +11,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 # One interpreter for every cargo invocation, so pyo3 is not rebuilt between them.
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test build deps rust-check py-check bench bench-env fmt clean
+.PHONY: all demo test build deps rust-check py-check bench bench-env bench-render fmt clean
 
 all: test
 
@@ -20,7 +20,7 @@ $(PY):
 	$(PY) -m pip install --quiet --disable-pip-version-check uv
 
 $(STAMP): pyproject.toml | $(PY)
-	$(UV) pip install --quiet --python $(PY) -r pyproject.toml --extra test --extra train
+	$(UV) pip install --quiet --python $(PY) -r pyproject.toml --extra test --extra train --extra render
 	touch $@
 
 deps: $(STAMP)
@@ -47,6 +47,9 @@ bench: build
 
 bench-env: build
 	$(PY) -m searoom.bench_env --steps 50000
+
+bench-render: build
+	taskset -c 1 $(PY) -m searoom.bench_render --frames 2000
 
 fmt: deps
 	cargo fmt --all
