@@ -319,8 +319,10 @@ class Batch:
         self, actions: NDArray[Any]
     ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_]]:
         """Steps every environment: (obs, rewards, terminated, truncated)."""
-    def info(self) -> dict[str, NDArray[Any]]:
-        """The last step's per-environment results as flat arrays."""
+    def gym_infos(self) -> tuple[dict[str, Any], dict[str, Any] | None]:
+        """The last step's infos in Gymnasium's vector layout: (infos, final_info)."""
+    def ended(self) -> NDArray[np.bool_]:
+        """Which environments ended an episode in the last step."""
     def final_obs(self) -> NDArray[np.float32]:
         """Last observations of the environments that ended in the last step."""
     def sb3_infos(self) -> list[dict[str, Any]]:

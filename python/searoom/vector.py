@@ -40,33 +40,6 @@ from searoom.exceptions import InvalidArgumentError
 
 __all__ = ["SearoomVecEnv", "SearoomVectorEnv", "make_sb3_vec_env"]
 
-_TERM_NAMES: tuple[str, ...] = tuple(_native.reward_term_names())
-_RULES = ("rule14", "rule15", "rule16", "rule17")
-_SHIELD_KEYS = (
-    "intervened",
-    "commanded",
-    "executed",
-    "correction",
-    "infeasible",
-    "rules_relaxed",
-    "stand_on_held",
-    "min_ttc_before",
-    "min_ttc_after",
-    "n_cones",
-    "n_rules",
-)
-_EVENT_KEYS = (
-    "collision",
-    "collisions",
-    "near_miss",
-    "near_misses",
-    "goal_reached",
-    "out_of_bounds",
-    "time_limit",
-    "goal_distance",
-    "step",
-    "time",
-)
 # Arguments of SearoomEnv that configure the native environment (render_mode excepted).
 _ENV_DEFAULTS: dict[str, Any] = {
     "shield": "hivo",
@@ -144,49 +117,6 @@ def _as_actions(actions: Any) -> np.ndarray:
         raise InvalidArgumentError(f"actions cannot be read as an array: {e}") from None
 
 
-def _masked(values: np.ndarray, mask: np.ndarray, full: bool) -> np.ndarray:
-    """`values` with rows outside `mask` zeroed (only needed when some rows stepped but belong
-    to another key, as the final info of a same-step reset)."""
-    if full:
-        return values
-    out = np.zeros_like(values)
-    out[mask] = values[mask]
-    return out
-
-
-def _gym_info(flat: Mapping[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
-    """The single environment's info layout for the environments in `mask`, batched the way
-    Gymnasium's vector envs batch it: every key an array over the batch, with a `_key` mask,
-    nested dicts likewise."""
-    info: dict[str, Any] = {}
-    if not mask.any():
-        return info
-    full = bool(mask.all())
-
-    def put(target: dict[str, Any], key: str, values: np.ndarray) -> None:
-        target[key] = _masked(values, mask, full)
-        target[f"_{key}"] = mask.copy()
-
-    for key, source in (("reward_terms", "reward_terms"), ("reward_terms_raw", "reward_terms_raw")):
-        table = flat[source]
-        sub: dict[str, Any] = {}
-        for k, name in enumerate(_TERM_NAMES):
-            put(sub, name, table[:, k])
-        info[key], info[f"_{key}"] = sub, mask.copy()
-    put(info, "cost", flat["cost"])
-    violations: dict[str, Any] = {}
-    for k, rule in enumerate(_RULES):
-        put(violations, rule, flat["violations"][:, k])
-    info["violations"], info["_violations"] = violations, mask.copy()
-    shield: dict[str, Any] = {}
-    for key in _SHIELD_KEYS:
-        put(shield, key, flat[key])
-    info["shield"], info["_shield"] = shield, mask.copy()
-    for key in _EVENT_KEYS:
-        put(info, key, flat[key])
-    return info
-
-
 class SearoomVectorEnv(VectorEnv):
     """
     N searoom environments stepped together in Rust: a Gymnasium `VectorEnv`.
@@ -207,7 +137,8 @@ class SearoomVectorEnv(VectorEnv):
       discrete ids. Returns `(obs (N, D) float32, rewards (N,) float64, terminations,
       truncations, infos)`.
     - Infos: `SearoomEnv`'s keys, each an array over the batch with a boolean `_key` mask
-      (nested for `reward_terms`, `reward_terms_raw`, `violations`, `shield`). NEXT_STEP: an
+      (nested for `reward_terms`, `reward_terms_raw`, `violations`, `shield`; the masks of one
+      dict are one shared read-only array). NEXT_STEP: an
       environment reset in this step has no info (mask False), reward 0 and both flags False.
       SAME_STEP: an environment that ended has its last observation in `infos["final_obs"]`
       (an object array) and its info in `infos["final_info"]`, under `_final_obs` /
@@ -311,20 +242,15 @@ class SearoomVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """One decision interval of every environment (see the class docs)."""
         obs, rewards, terminated, truncated = self._native.step(_as_actions(actions))
-        flat = self._native.info()
-        stepped = flat["stepped"]
-        mode = self.metadata["autoreset_mode"]
-        if mode == AutoresetMode.SAME_STEP and flat["ended"].any():
-            ended = flat["ended"]
-            infos = _gym_info(flat, stepped & ~ended)
+        infos, final_info = self._native.gym_infos()
+        if final_info is not None:  # same-step autoreset: the ended episodes' last step
+            ended = self._native.ended()
             final_obs = np.full(self.num_envs, None, dtype=object)
             rows = self._native.final_obs()
             for i in np.flatnonzero(ended):  # only the few that ended
                 final_obs[i] = rows[i]
-            infos["final_obs"], infos["_final_obs"] = final_obs, ended.copy()
-            infos["final_info"], infos["_final_info"] = _gym_info(flat, ended), ended.copy()
-        else:
-            infos = _gym_info(flat, stepped)
+            infos["final_obs"], infos["_final_obs"] = final_obs, ended
+            infos["final_info"], infos["_final_info"] = final_info, ended.copy()
         return obs, rewards, terminated, truncated, infos
 
     def state(self, index: int) -> dict[str, Any]:

@@ -1,7 +1,7 @@
 //! `Batch`: N environments stepped together in Rust (`searoom_sim::Batch`), with the GIL
 //! released while they step. Observations come back as one `(N, obs_len)` float32 array, the
-//! per-environment results as flat arrays (`info()`), which `searoom.vector` arranges into
-//! Gymnasium's and stable-baselines3's info layouts.
+//! infos already in Gymnasium's vector layout (`gym_infos()`) or stable-baselines3's list
+//! (`sb3_infos()`), built here so that no Python loop runs over the batch.
 
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1,
@@ -9,10 +9,13 @@ use numpy::{
 };
 use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyList, PyString};
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
 use searoom_sim::{
     Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
-    RewardTerms, ScenarioSource, ShieldConfig, StepOutcome,
+    RewardTerms, ScenarioSource, ShieldConfig, StepOutcome, Vec2,
 };
 
 use crate::convert::describe;
@@ -167,13 +170,38 @@ impl PyBatch {
         })
     }
 
-    /// The last step's per-environment results as flat arrays: `stepped` (which environments
-    /// stepped; false for a next-step autoreset), `ended`, and every key of the single
-    /// environment's info (`reward_terms` and `reward_terms_raw` of shape (N, terms),
-    /// `violations` (N, 4) in rule order 14-17, `commanded`/`executed` (N, 2), scalars (N,));
-    /// rows that did not step are zero.
-    fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-        guard(|| info_arrays(py, self.batch.outcomes(), self.batch.ended()))
+    /// The last step's infos in Gymnasium's vector layout: `(infos, final_info)`. `infos` has
+    /// the single environment's keys for every environment that stepped and whose episode goes
+    /// on (all that stepped, except under same-step autoreset), each an array over the batch
+    /// with a `_key` mask, nested dicts likewise; `final_info` the same for the environments
+    /// that ended in a same-step autoreset (None when none did). Rows outside a mask are zero.
+    /// The masks of one dict are one shared read-only array.
+    fn gym_infos<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
+        guard(|| {
+            let outs = self.batch.outcomes();
+            let ended = self.batch.ended();
+            let same_step = self.batch.autoreset() == Autoreset::SameStep;
+            let stepped: Vec<bool> = outs
+                .iter()
+                .zip(ended)
+                .map(|(o, &e)| o.is_some() && !(same_step && e))
+                .collect();
+            let infos = gym_info(py, outs, &stepped)?;
+            let final_info = if same_step && ended.iter().any(|&e| e) {
+                Some(gym_info(py, outs, ended)?)
+            } else {
+                None
+            };
+            Ok((infos, final_info))
+        })
+    }
+
+    /// Which environments ended an episode in the last step, a new bool array.
+    fn ended<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, self.batch.ended())
     }
 
     /// The last observation of every environment that ended in the last step (same_step
@@ -276,6 +304,42 @@ impl PyBatch {
                 ))
             })?;
             Ok(env.sensing_range())
+        })
+    }
+
+    /// Benchmarks: `steps` batch steps with uniform random actions drawn in Rust (a pool of 64
+    /// action sets from `seed`), the GIL released, nothing returned to Python; the seconds it
+    /// took. The pure-Rust reference for the cost of the Python boundary.
+    fn _bench_steps(&mut self, py: Python<'_>, steps: usize, seed: u64) -> Result<f64> {
+        guard(|| {
+            let n = self.batch.num_envs();
+            let kind = self.batch.action_kind();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let pool: Vec<Vec<Action>> = (0..64)
+                .map(|_| {
+                    (0..n)
+                        .map(|_| match kind {
+                            ActionKind::Continuous => Action::Continuous([
+                                rng.random_range(-1.0..=1.0),
+                                rng.random_range(-1.0..=1.0),
+                            ]),
+                            ActionKind::Discrete => {
+                                Action::Discrete(rng.random_range(0..DISCRETE_ACTIONS.len()))
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let Self { batch, obs, .. } = self;
+            py.detach(|| {
+                guard(|| {
+                    let start = std::time::Instant::now();
+                    for k in 0..steps {
+                        batch.step(&pool[k % pool.len()], obs)?;
+                    }
+                    Ok(start.elapsed().as_secs_f64())
+                })
+            })
         })
     }
 
@@ -386,78 +450,119 @@ fn column<T: Copy>(outs: &[Option<StepOutcome>], f: impl Fn(&StepOutcome) -> T, 
     outs.iter().map(|o| o.as_ref().map_or(zero, &f)).collect()
 }
 
-fn info_arrays<'py>(
+/// The single environment's info keys batched over the environments of `mask` (see
+/// `PyBatch::gym_infos`); an empty dict when the mask is empty.
+fn gym_info<'py>(
     py: Python<'py>,
     outs: &[Option<StepOutcome>],
-    ended: &[bool],
+    mask: &[bool],
 ) -> Result<Bound<'py, PyDict>> {
-    let n = outs.len();
     let d = PyDict::new(py);
-    let stepped: Vec<bool> = outs.iter().map(Option::is_some).collect();
-    d.set_item(intern!(py, "stepped"), stepped.into_pyarray(py))?;
-    d.set_item(intern!(py, "ended"), ended.to_vec().into_pyarray(py))?;
-    let terms = |f: fn(&StepOutcome) -> &RewardTerms| -> Result<Bound<'py, PyArray2<f64>>> {
-        let mut v = Vec::with_capacity(n * RewardTerms::COUNT);
-        for o in outs {
-            match o {
-                Some(o) => v.extend_from_slice(&f(o).as_array()),
-                None => v.extend_from_slice(&[0.0; RewardTerms::COUNT]),
-            }
-        }
-        Ok(v.into_pyarray(py).reshape([n, RewardTerms::COUNT])?)
-    };
-    d.set_item(intern!(py, "reward_terms"), terms(|o| &o.terms)?)?;
-    d.set_item(intern!(py, "reward_terms_raw"), terms(|o| &o.raw_terms)?)?;
-    let mut v = Vec::with_capacity(n * 4);
-    for o in outs {
-        let r = o.map(|o| o.violations).unwrap_or_default();
-        v.extend_from_slice(&[r.rule14, r.rule15, r.rule16, r.rule17]);
+    if !mask.iter().any(|&m| m) {
+        return Ok(d);
     }
-    d.set_item(
-        intern!(py, "violations"),
-        v.into_pyarray(py).reshape([n, 4])?,
-    )?;
-    let pairs = |f: fn(&StepOutcome) -> [f64; 2]| -> Result<Bound<'py, PyArray2<f64>>> {
-        let mut v = Vec::with_capacity(n * 2);
-        for o in outs {
-            v.extend_from_slice(&o.as_ref().map_or([0.0; 2], f));
-        }
+    let n = outs.len();
+    let m = PyArray1::from_slice(py, mask);
+    let read_only = PyDict::new(py);
+    read_only.set_item(intern!(py, "write"), false)?;
+    m.call_method(intern!(py, "setflags"), (), Some(&read_only))?;
+    let row = |i: usize| if mask[i] { outs[i].as_ref() } else { None };
+    let col = |f: &dyn Fn(&StepOutcome) -> f64| -> Bound<'py, PyArray1<f64>> {
+        (0..n)
+            .map(|i| row(i).map_or(0.0, f))
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+    };
+    let flag = |f: &dyn Fn(&StepOutcome) -> bool| -> Bound<'py, PyArray1<bool>> {
+        (0..n)
+            .map(|i| row(i).is_some_and(f))
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+    };
+    let count = |f: &dyn Fn(&StepOutcome) -> usize| -> Bound<'py, PyArray1<i64>> {
+        (0..n)
+            .map(|i| row(i).map_or(0, |o| f(o) as i64))
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+    };
+    let pair = |f: &dyn Fn(&StepOutcome) -> Vec2| -> Result<Bound<'py, PyArray2<f64>>> {
+        let v: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let p = row(i).map_or(Vec2::zeros(), f);
+                [p.x, p.y]
+            })
+            .collect();
         Ok(v.into_pyarray(py).reshape([n, 2])?)
     };
-    d.set_item(
-        intern!(py, "commanded"),
-        pairs(|o| [o.filter.commanded.x, o.filter.commanded.y])?,
-    )?;
-    d.set_item(
-        intern!(py, "executed"),
-        pairs(|o| [o.filter.executed.x, o.filter.executed.y])?,
-    )?;
+    // Each key with its `_key` mask (both interned: the key set is fixed).
     macro_rules! put {
-        ($($key:literal => |$o:ident| $e:expr, $zero:expr);* $(;)?) => {
-            $(d.set_item(intern!(py, $key), column(outs, |$o| $e, $zero).into_pyarray(py))?;)*
-        };
+        ($dict:expr, $key:literal, $value:expr) => {{
+            $dict.set_item(intern!(py, $key), $value)?;
+            $dict.set_item(intern!(py, concat!("_", $key)), &m)?;
+        }};
     }
-    put!(
-        "cost" => |o| o.cost, 0.0;
-        "intervened" => |o| o.filter.intervened, false;
-        "correction" => |o| o.filter.correction, 0.0;
-        "infeasible" => |o| o.filter.infeasible, false;
-        "rules_relaxed" => |o| o.filter.rules_relaxed, false;
-        "stand_on_held" => |o| o.filter.stand_on_held, false;
-        "min_ttc_before" => |o| o.filter.min_ttc_before, 0.0;
-        "min_ttc_after" => |o| o.filter.min_ttc_after, 0.0;
-        "n_cones" => |o| o.filter.cones as i64, 0;
-        "n_rules" => |o| o.filter.rules as i64, 0;
-        "collision" => |o| o.events.collision, false;
-        "collisions" => |o| o.events.collisions as i64, 0;
-        "near_miss" => |o| o.events.near_miss, false;
-        "near_misses" => |o| o.events.near_misses as i64, 0;
-        "goal_reached" => |o| o.events.goal_reached, false;
-        "out_of_bounds" => |o| o.events.out_of_bounds, false;
-        "time_limit" => |o| o.events.time_limit, false;
-        "goal_distance" => |o| o.events.goal_distance, 0.0;
-        "step" => |o| o.events.step as i64, 0;
-        "time" => |o| o.events.time, 0.0;
-    );
+    let (names, masks) = term_key_pairs(py);
+    for raw in [false, true] {
+        let sub = PyDict::new(py);
+        for (k, (name, mask_name)) in names.iter().zip(masks).enumerate() {
+            let terms = |o: &StepOutcome| if raw { o.raw_terms } else { o.terms }.as_array()[k];
+            sub.set_item(name.bind(py), col(&terms))?;
+            sub.set_item(mask_name.bind(py), &m)?;
+        }
+        if raw {
+            put!(d, "reward_terms_raw", sub);
+        } else {
+            put!(d, "reward_terms", sub);
+        }
+    }
+    put!(d, "cost", col(&|o| o.cost));
+    let violations = PyDict::new(py);
+    put!(violations, "rule14", flag(&|o| o.violations.rule14));
+    put!(violations, "rule15", flag(&|o| o.violations.rule15));
+    put!(violations, "rule16", flag(&|o| o.violations.rule16));
+    put!(violations, "rule17", flag(&|o| o.violations.rule17));
+    put!(d, "violations", violations);
+
+    let shield = PyDict::new(py);
+    put!(shield, "intervened", flag(&|o| o.filter.intervened));
+    put!(shield, "commanded", pair(&|o| o.filter.commanded)?);
+    put!(shield, "executed", pair(&|o| o.filter.executed)?);
+    put!(shield, "correction", col(&|o| o.filter.correction));
+    put!(shield, "infeasible", flag(&|o| o.filter.infeasible));
+    put!(shield, "rules_relaxed", flag(&|o| o.filter.rules_relaxed));
+    put!(shield, "stand_on_held", flag(&|o| o.filter.stand_on_held));
+    put!(shield, "min_ttc_before", col(&|o| o.filter.min_ttc_before));
+    put!(shield, "min_ttc_after", col(&|o| o.filter.min_ttc_after));
+    put!(shield, "n_cones", count(&|o| o.filter.cones));
+    put!(shield, "n_rules", count(&|o| o.filter.rules));
+    put!(d, "shield", shield);
+
+    put!(d, "collision", flag(&|o| o.events.collision));
+    put!(d, "collisions", count(&|o| o.events.collisions));
+    put!(d, "near_miss", flag(&|o| o.events.near_miss));
+    put!(d, "near_misses", count(&|o| o.events.near_misses));
+    put!(d, "goal_reached", flag(&|o| o.events.goal_reached));
+    put!(d, "out_of_bounds", flag(&|o| o.events.out_of_bounds));
+    put!(d, "time_limit", flag(&|o| o.events.time_limit));
+    put!(d, "goal_distance", col(&|o| o.events.goal_distance));
+    put!(d, "step", count(&|o| o.events.step as usize));
+    put!(d, "time", col(&|o| o.events.time));
     Ok(d)
+}
+
+/// Interned keys: the reward term names and their `_name` masks.
+type TermKeys = (Vec<Py<PyString>>, Vec<Py<PyString>>);
+
+/// The reward term names and their `_name` mask keys, interned once.
+fn term_key_pairs(py: Python<'_>) -> &'static TermKeys {
+    static KEYS: PyOnceLock<TermKeys> = PyOnceLock::new();
+    KEYS.get_or_init(py, || {
+        let names = RewardTerms::NAMES
+            .iter()
+            .map(|n| PyString::intern(py, n).unbind());
+        let masks = RewardTerms::NAMES
+            .iter()
+            .map(|n| PyString::intern(py, &format!("_{n}")).unbind());
+        (names.collect(), masks.collect())
+    })
 }

@@ -105,7 +105,7 @@ use crate::vessel::{KNOT, VesselPreset};
 const NM: f64 = 1852.0;
 
 /// Most target ships a generator places.
-pub const MAX_SHIPS: usize = 512;
+pub const MAX_SHIPS: usize = 1024;
 
 /// Names of the families, as [`generate_by_name`] takes them.
 pub const FAMILIES: &[&str] = &[

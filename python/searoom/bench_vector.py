@@ -1,0 +1,219 @@
+"""Env-steps per second of batched searoom environments, every implementation in one run;
+prints Markdown tables.
+
+    python -m searoom.bench_vector [--sizes 1 16 64 256 1024] [--ships 0 8 64]
+        [--shields off hivo] [--seconds 1.0] [--memory] [--ppo]
+
+Implementations, all stepping `multi_ship` scenarios (0 ships: open water) with uniform random
+continuous actions drawn before timing:
+
+- `rust`: the native batch stepped by a loop inside Rust (`Batch._bench_steps`), nothing
+  crossing into Python: the reference for the cost of the Python boundary;
+- `gym`: `searoom.vector.SearoomVectorEnv.step` (Gymnasium infos built every step);
+- `sb3`: `searoom.vector.SearoomVecEnv.step` (stable-baselines3 infos);
+- `sync`: Gymnasium's `SyncVectorEnv` of `SearoomEnv`;
+- `dummy`: stable-baselines3's `DummyVecEnv` of `SearoomEnv`;
+- `subproc`: stable-baselines3's `SubprocVecEnv` of `SearoomEnv` (one process per
+  environment; run up to `--subproc-max` environments).
+
+`--memory` steps the native Gymnasium batch (N = 256, 8 ships, HIVO) for 10 million env-steps
+and reports resident memory after 100 thousand and after 10 million. `--ppo` compares the
+env-steps per second of stable-baselines3 PPO (the same settings) on `CartPole-v1` and on the
+native batch of `searoom/MultiShip-v0`. Not a test: the figures depend on the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import searoom
+from searoom.env import SearoomEnv, generate_scenario
+from searoom.vector import SearoomVecEnv, SearoomVectorEnv
+
+IMPLS = ("rust", "gym", "sb3", "sync", "dummy", "subproc")
+
+
+def scenario_for(ships: int) -> Any:
+    if ships > 0:
+        return "multi_ship"
+    sc = generate_scenario("multi_ship", 1, n_ships=1)
+    sc["targets"] = []
+    return sc
+
+
+def env_kwargs(ships: int, shield: str) -> dict[str, Any]:
+    return {"scenario": scenario_for(ships), "shield": shield, "n_ships": max(ships, 1)}
+
+
+def timed(step: Callable[[int], None], n_envs: int, seconds: float) -> float:
+    """Env-steps per second of `step(k)` (one batched step) run for about `seconds`."""
+    step(0)  # warm up (first-touch of buffers, pool start)
+    clock = time.perf_counter
+    start = clock()
+    k = 0
+    while True:
+        step(k)
+        k += 1
+        elapsed = clock() - start
+        if elapsed >= seconds and k >= 3:
+            return k * n_envs / elapsed
+
+
+def action_pool(n: int, seed: int = 0) -> list[np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return [rng.uniform(-1, 1, (n, 2)).astype(np.float32) for _ in range(16)]
+
+
+def measure(impl: str, n: int, ships: int, shield: str, seconds: float) -> float:
+    kwargs = env_kwargs(ships, shield)
+    pool = action_pool(n)
+    if impl == "rust":
+        venv = SearoomVectorEnv(n, **kwargs)
+        venv.reset(seed=0)
+        native = venv._native
+        native._bench_steps(2, 1)
+        # Calibrate the step count to the time budget, then time one run inside Rust.
+        probe = max(3, int(2000 / max(n, 1)))
+        rate = probe * n / native._bench_steps(probe, 1)
+        steps = max(3, int(rate * seconds / n))
+        return steps * n / native._bench_steps(steps, 2)
+    if impl == "gym":
+        venv = SearoomVectorEnv(n, **kwargs)
+        venv.reset(seed=0)
+        return timed(lambda k: venv.step(pool[k % 16]), n, seconds)
+    if impl == "sb3":
+        sb = SearoomVecEnv(n, **kwargs)
+        sb.seed(0)
+        sb.reset()
+        return timed(lambda k: sb.step(pool[k % 16]), n, seconds)
+    if impl == "sync":
+        sync = gym.vector.SyncVectorEnv([lambda: SearoomEnv(**kwargs) for _ in range(n)])
+        sync.reset(seed=0)
+        rate = timed(lambda k: sync.step(pool[k % 16]), n, seconds)
+        sync.close()
+        return rate
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    cls = DummyVecEnv if impl == "dummy" else SubprocVecEnv
+    vec = cls([lambda: SearoomEnv(**kwargs) for _ in range(n)])
+    vec.seed(0)
+    vec.reset()
+    rate = timed(lambda k: vec.step(pool[k % 16]), n, seconds)
+    vec.close()
+    return rate
+
+
+def throughput_table(args: argparse.Namespace) -> None:
+    cols = [i for i in IMPLS if i in args.impls]
+    print("| ships | shield | N | " + " | ".join(cols) + " | rust / gym |")
+    print("|---:|---|---:|" + "---:|" * len(cols) + "---:|")
+    for ships in args.ships:
+        for shield in args.shields:
+            for n in args.sizes:
+                rates: dict[str, float] = {}
+                for impl in cols:
+                    if impl == "subproc" and n > args.subproc_max:
+                        continue
+                    if impl in ("sync", "dummy") and n > args.python_max:
+                        continue
+                    rates[impl] = measure(impl, n, ships, shield, args.seconds)
+                cells = [f"{rates[c]:,.0f}" if c in rates else "-" for c in cols]
+                ratio = (
+                    f"{rates['rust'] / rates['gym']:.2f}" if {"rust", "gym"} <= set(rates) else "-"
+                )
+                print(f"| {ships} | {shield} | {n} | " + " | ".join(cells) + f" | {ratio} |")
+    print(
+        f"\nenv-steps/s, {args.seconds:g} s per cell, {os.cpu_count()} cores, random actions; "
+        f"searoom {searoom.__version__}, gymnasium {gym.__version__}, numpy {np.__version__}."
+    )
+
+
+def resident_mib() -> float:
+    with open("/proc/self/statm") as f:
+        pages = int(f.read().split()[1])
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def memory_check(total: int = 10_000_000, n: int = 256) -> None:
+    venv = SearoomVectorEnv(n, "multi_ship", shield="hivo", n_ships=8)
+    venv.reset(seed=0)
+    pool = action_pool(n)
+    done = 0
+    marks = {100_000: 0.0, total: 0.0}
+    start = time.perf_counter()
+    k = 0
+    while done < total:
+        venv.step(pool[k % 16])
+        k += 1
+        done += n
+        for mark in marks:
+            if marks[mark] == 0.0 and done >= mark:
+                marks[mark] = resident_mib()
+    elapsed = time.perf_counter() - start
+    print(
+        f"resident memory: {marks[100_000]:.1f} MiB after 100k env-steps, "
+        f"{marks[total]:.1f} MiB after {total / 1e6:g}M "
+        f"(N = {n}, 8 ships, HIVO; {done / elapsed:,.0f} env-steps/s over the run)"
+    )
+
+
+def ppo_check(timesteps: int = 16_384, n_envs: int = 8) -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from searoom.vector import make_sb3_vec_env
+
+    rows = []
+    for name, make in (
+        ("CartPole-v1 (DummyVecEnv)", lambda: make_vec_env("CartPole-v1", n_envs=n_envs, seed=0)),
+        (
+            "searoom/MultiShip-v0 (SearoomVecEnv, HIVO)",
+            lambda: make_sb3_vec_env("searoom/MultiShip-v0", n_envs, seed=0),
+        ),
+    ):
+        venv = make()
+        model = PPO(
+            "MlpPolicy", venv, n_steps=256, batch_size=256, n_epochs=4, seed=0, device="cpu"
+        )
+        start = time.perf_counter()
+        model.learn(timesteps)
+        rows.append((name, timesteps / (time.perf_counter() - start)))
+    print("| PPO on | env-steps/s |\n|---|---:|")
+    for name, rate in rows:
+        print(f"| {name} | {rate:,.0f} |")
+    print(
+        f"\nPPO MlpPolicy, {n_envs} envs, n_steps=256, batch_size=256, n_epochs=4, "
+        f"{timesteps} timesteps, CPU."
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="*", default=[1, 16, 64, 256, 1024])
+    parser.add_argument("--ships", type=int, nargs="*", default=[0, 8, 64])
+    parser.add_argument("--shields", nargs="*", default=["off", "hivo"])
+    parser.add_argument("--impls", nargs="*", default=list(IMPLS), choices=IMPLS)
+    parser.add_argument("--seconds", type=float, default=1.0, help="time per cell")
+    parser.add_argument("--subproc-max", type=int, default=16)
+    parser.add_argument("--python-max", type=int, default=1024, help="largest sync/dummy N")
+    parser.add_argument("--memory", action="store_true", help="also the 10M-step memory check")
+    parser.add_argument("--ppo", action="store_true", help="also PPO versus CartPole")
+    parser.add_argument("--no-table", action="store_true", help="skip the throughput table")
+    args = parser.parse_args(argv)
+    if not args.no_table:
+        throughput_table(args)
+    if args.memory:
+        memory_check()
+    if args.ppo:
+        ppo_check()
+
+
+if __name__ == "__main__":
+    main()
