@@ -15,7 +15,7 @@ use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use searoom_sim::{
     Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
-    RewardTerms, ScenarioSource, ShieldConfig, StepOutcome, Vec2,
+    RewardTerms, ScenarioSource, ShieldConfig, StepOutcome,
 };
 
 use crate::convert::describe;
@@ -450,6 +450,113 @@ fn column<T: Copy>(outs: &[Option<StepOutcome>], f: impl Fn(&StepOutcome) -> T, 
     outs.iter().map(|o| o.as_ref().map_or(zero, &f)).collect()
 }
 
+/// Float columns of an info, beyond the reward terms.
+const F_COST: usize = 0;
+const F_CORRECTION: usize = 1;
+const F_TTC_BEFORE: usize = 2;
+const F_TTC_AFTER: usize = 3;
+const F_GOAL_DISTANCE: usize = 4;
+const F_TIME: usize = 5;
+const F_COLS: usize = 6;
+/// Flag columns.
+const B_RULES: [usize; 4] = [0, 1, 2, 3];
+const B_INTERVENED: usize = 4;
+const B_INFEASIBLE: usize = 5;
+const B_RELAXED: usize = 6;
+const B_HELD: usize = 7;
+const B_COLLISION: usize = 8;
+const B_NEAR_MISS: usize = 9;
+const B_GOAL: usize = 10;
+const B_BOUNDS: usize = 11;
+const B_TIME_LIMIT: usize = 12;
+const B_COLS: usize = 13;
+/// Count columns.
+const I_CONES: usize = 0;
+const I_RULES: usize = 1;
+const I_COLLISIONS: usize = 2;
+const I_NEAR_MISSES: usize = 3;
+const I_STEP: usize = 4;
+const I_COLS: usize = 5;
+
+/// The info of a batch as columns, filled in one pass over the outcomes (rows outside the
+/// mask zero), then copied into numpy arrays.
+struct Columns {
+    terms: [Vec<f64>; RewardTerms::COUNT],
+    raw: [Vec<f64>; RewardTerms::COUNT],
+    floats: [Vec<f64>; F_COLS],
+    flags: [Vec<bool>; B_COLS],
+    counts: [Vec<i64>; I_COLS],
+    commanded: Vec<f64>,
+    executed: Vec<f64>,
+}
+
+impl Columns {
+    fn new(outs: &[Option<StepOutcome>], mask: &[bool]) -> Self {
+        let n = outs.len();
+        let mut c = Self {
+            terms: std::array::from_fn(|_| vec![0.0; n]),
+            raw: std::array::from_fn(|_| vec![0.0; n]),
+            floats: std::array::from_fn(|_| vec![0.0; n]),
+            flags: std::array::from_fn(|_| vec![false; n]),
+            counts: std::array::from_fn(|_| vec![0; n]),
+            commanded: vec![0.0; 2 * n],
+            executed: vec![0.0; 2 * n],
+        };
+        for (i, o) in outs.iter().enumerate() {
+            let Some(o) = o.as_ref().filter(|_| mask[i]) else {
+                continue;
+            };
+            for (k, (t, r)) in o
+                .terms
+                .as_array()
+                .iter()
+                .zip(o.raw_terms.as_array())
+                .enumerate()
+            {
+                c.terms[k][i] = *t;
+                c.raw[k][i] = r;
+            }
+            let (f, e, v) = (&o.filter, &o.events, &o.violations);
+            for (col, value) in [
+                (F_COST, o.cost),
+                (F_CORRECTION, f.correction),
+                (F_TTC_BEFORE, f.min_ttc_before),
+                (F_TTC_AFTER, f.min_ttc_after),
+                (F_GOAL_DISTANCE, e.goal_distance),
+                (F_TIME, e.time),
+            ] {
+                c.floats[col][i] = value;
+            }
+            let rules = [v.rule14, v.rule15, v.rule16, v.rule17];
+            for (col, value) in B_RULES.into_iter().zip(rules).chain([
+                (B_INTERVENED, f.intervened),
+                (B_INFEASIBLE, f.infeasible),
+                (B_RELAXED, f.rules_relaxed),
+                (B_HELD, f.stand_on_held),
+                (B_COLLISION, e.collision),
+                (B_NEAR_MISS, e.near_miss),
+                (B_GOAL, e.goal_reached),
+                (B_BOUNDS, e.out_of_bounds),
+                (B_TIME_LIMIT, e.time_limit),
+            ]) {
+                c.flags[col][i] = value;
+            }
+            for (col, value) in [
+                (I_CONES, f.cones as i64),
+                (I_RULES, f.rules as i64),
+                (I_COLLISIONS, e.collisions as i64),
+                (I_NEAR_MISSES, e.near_misses as i64),
+                (I_STEP, e.step as i64),
+            ] {
+                c.counts[col][i] = value;
+            }
+            c.commanded[2 * i..2 * i + 2].copy_from_slice(&[f.commanded.x, f.commanded.y]);
+            c.executed[2 * i..2 * i + 2].copy_from_slice(&[f.executed.x, f.executed.y]);
+        }
+        c
+    }
+}
+
 /// The single environment's info keys batched over the environments of `mask` (see
 /// `PyBatch::gym_infos`); an empty dict when the mask is empty.
 fn gym_info<'py>(
@@ -462,38 +569,11 @@ fn gym_info<'py>(
         return Ok(d);
     }
     let n = outs.len();
+    let c = Columns::new(outs, mask);
     let m = PyArray1::from_slice(py, mask);
     let read_only = PyDict::new(py);
     read_only.set_item(intern!(py, "write"), false)?;
     m.call_method(intern!(py, "setflags"), (), Some(&read_only))?;
-    let row = |i: usize| if mask[i] { outs[i].as_ref() } else { None };
-    let col = |f: &dyn Fn(&StepOutcome) -> f64| -> Bound<'py, PyArray1<f64>> {
-        (0..n)
-            .map(|i| row(i).map_or(0.0, f))
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
-    };
-    let flag = |f: &dyn Fn(&StepOutcome) -> bool| -> Bound<'py, PyArray1<bool>> {
-        (0..n)
-            .map(|i| row(i).is_some_and(f))
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
-    };
-    let count = |f: &dyn Fn(&StepOutcome) -> usize| -> Bound<'py, PyArray1<i64>> {
-        (0..n)
-            .map(|i| row(i).map_or(0, |o| f(o) as i64))
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
-    };
-    let pair = |f: &dyn Fn(&StepOutcome) -> Vec2| -> Result<Bound<'py, PyArray2<f64>>> {
-        let v: Vec<f64> = (0..n)
-            .flat_map(|i| {
-                let p = row(i).map_or(Vec2::zeros(), f);
-                [p.x, p.y]
-            })
-            .collect();
-        Ok(v.into_pyarray(py).reshape([n, 2])?)
-    };
     // Each key with its `_key` mask (both interned: the key set is fixed).
     macro_rules! put {
         ($dict:expr, $key:literal, $value:expr) => {{
@@ -501,12 +581,15 @@ fn gym_info<'py>(
             $dict.set_item(intern!(py, concat!("_", $key)), &m)?;
         }};
     }
+    let f = |k: usize| PyArray1::from_slice(py, &c.floats[k]);
+    let b = |k: usize| PyArray1::from_slice(py, &c.flags[k]);
+    let i = |k: usize| PyArray1::from_slice(py, &c.counts[k]);
+    let pair = |v: &[f64]| PyArray1::from_slice(py, v).reshape([n, 2]);
     let (names, masks) = term_key_pairs(py);
-    for raw in [false, true] {
+    for (columns, raw) in [(&c.terms, false), (&c.raw, true)] {
         let sub = PyDict::new(py);
-        for (k, (name, mask_name)) in names.iter().zip(masks).enumerate() {
-            let terms = |o: &StepOutcome| if raw { o.raw_terms } else { o.terms }.as_array()[k];
-            sub.set_item(name.bind(py), col(&terms))?;
+        for ((name, mask_name), col) in names.iter().zip(masks).zip(columns) {
+            sub.set_item(name.bind(py), PyArray1::from_slice(py, col))?;
             sub.set_item(mask_name.bind(py), &m)?;
         }
         if raw {
@@ -515,38 +598,38 @@ fn gym_info<'py>(
             put!(d, "reward_terms", sub);
         }
     }
-    put!(d, "cost", col(&|o| o.cost));
+    put!(d, "cost", f(F_COST));
     let violations = PyDict::new(py);
-    put!(violations, "rule14", flag(&|o| o.violations.rule14));
-    put!(violations, "rule15", flag(&|o| o.violations.rule15));
-    put!(violations, "rule16", flag(&|o| o.violations.rule16));
-    put!(violations, "rule17", flag(&|o| o.violations.rule17));
+    put!(violations, "rule14", b(B_RULES[0]));
+    put!(violations, "rule15", b(B_RULES[1]));
+    put!(violations, "rule16", b(B_RULES[2]));
+    put!(violations, "rule17", b(B_RULES[3]));
     put!(d, "violations", violations);
 
     let shield = PyDict::new(py);
-    put!(shield, "intervened", flag(&|o| o.filter.intervened));
-    put!(shield, "commanded", pair(&|o| o.filter.commanded)?);
-    put!(shield, "executed", pair(&|o| o.filter.executed)?);
-    put!(shield, "correction", col(&|o| o.filter.correction));
-    put!(shield, "infeasible", flag(&|o| o.filter.infeasible));
-    put!(shield, "rules_relaxed", flag(&|o| o.filter.rules_relaxed));
-    put!(shield, "stand_on_held", flag(&|o| o.filter.stand_on_held));
-    put!(shield, "min_ttc_before", col(&|o| o.filter.min_ttc_before));
-    put!(shield, "min_ttc_after", col(&|o| o.filter.min_ttc_after));
-    put!(shield, "n_cones", count(&|o| o.filter.cones));
-    put!(shield, "n_rules", count(&|o| o.filter.rules));
+    put!(shield, "intervened", b(B_INTERVENED));
+    put!(shield, "commanded", pair(&c.commanded)?);
+    put!(shield, "executed", pair(&c.executed)?);
+    put!(shield, "correction", f(F_CORRECTION));
+    put!(shield, "infeasible", b(B_INFEASIBLE));
+    put!(shield, "rules_relaxed", b(B_RELAXED));
+    put!(shield, "stand_on_held", b(B_HELD));
+    put!(shield, "min_ttc_before", f(F_TTC_BEFORE));
+    put!(shield, "min_ttc_after", f(F_TTC_AFTER));
+    put!(shield, "n_cones", i(I_CONES));
+    put!(shield, "n_rules", i(I_RULES));
     put!(d, "shield", shield);
 
-    put!(d, "collision", flag(&|o| o.events.collision));
-    put!(d, "collisions", count(&|o| o.events.collisions));
-    put!(d, "near_miss", flag(&|o| o.events.near_miss));
-    put!(d, "near_misses", count(&|o| o.events.near_misses));
-    put!(d, "goal_reached", flag(&|o| o.events.goal_reached));
-    put!(d, "out_of_bounds", flag(&|o| o.events.out_of_bounds));
-    put!(d, "time_limit", flag(&|o| o.events.time_limit));
-    put!(d, "goal_distance", col(&|o| o.events.goal_distance));
-    put!(d, "step", count(&|o| o.events.step as usize));
-    put!(d, "time", col(&|o| o.events.time));
+    put!(d, "collision", b(B_COLLISION));
+    put!(d, "collisions", i(I_COLLISIONS));
+    put!(d, "near_miss", b(B_NEAR_MISS));
+    put!(d, "near_misses", i(I_NEAR_MISSES));
+    put!(d, "goal_reached", b(B_GOAL));
+    put!(d, "out_of_bounds", b(B_BOUNDS));
+    put!(d, "time_limit", b(B_TIME_LIMIT));
+    put!(d, "goal_distance", f(F_GOAL_DISTANCE));
+    put!(d, "step", i(I_STEP));
+    put!(d, "time", f(F_TIME));
     Ok(d)
 }
 
