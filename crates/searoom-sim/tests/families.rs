@@ -262,8 +262,14 @@ fn multi_ship_places_n_ships_some_at_risk() {
             .filter(|t| classify(&own, &pose(&t.ship), &s.colreg) != Encounter::None)
             .count();
         if n >= 8 {
-            // Crowds spread out in time, beyond the risk horizon for most of them.
-            assert!(risky >= n / 8 && risky < n, "{risky} of {n} at risk");
+            // Crowds spread out in time by k = sqrt(n / 8), beyond the risk horizon for most of
+            // them: about two in three of a 1/k share are at risk at the start.
+            let spread = (n as f64 / 8.0).sqrt();
+            let expected = 2.0 / 3.0 * n as f64 / spread;
+            assert!(
+                risky as f64 >= expected / 3.0 && risky < n,
+                "{risky} of {n} at risk, about {expected:.0} expected"
+            );
         }
     }
     assert_eq!(
@@ -410,15 +416,15 @@ fn bad_names_and_params_are_named() {
                 ..FamilyParams::default()
             },
             "params.n_ships",
-            "1..=512",
+            "1..=1024",
         ),
         (
             FamilyParams {
-                n_ships: 513,
+                n_ships: 1025,
                 ..FamilyParams::default()
             },
             "params.n_ships",
-            "found 513",
+            "found 1025",
         ),
         (
             FamilyParams {
