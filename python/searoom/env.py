@@ -157,7 +157,11 @@ class SearoomEnv(gym.Env):
     `commanded`, `executed` (velocities over ground, m/s), `correction` (m/s), `infeasible`,
     `rules_relaxed`, `stand_on_held`, `min_ttc_before`, `min_ttc_after` (s), `n_cones`,
     `n_rules`; events: `collision`, `collisions`, `near_miss`, `near_misses`,
-    `goal_reached`, `out_of_bounds`, `time_limit`, `goal_distance` (m), `step`, `time` (s).
+    `goal_reached`, `out_of_bounds`, `time_limit`, `goal_distance` (m), `step`, `time` (s);
+    `min_clearance` (m): the smallest surface gap to any target ship at the end of the step
+    (centre distance minus both collision radii, negative on overlap, inf without targets);
+    `min_dcpa` (m): the smallest DCPA over the targets still approaching (tcpa > 0, inf when
+    none).
 
     ## Arguments
 
@@ -318,7 +322,8 @@ class SearoomEnv(gym.Env):
         `speeds` (m/s through the water), `yaw_rates` (rad/s), `vx`, `vy` (m/s over ground),
         `lengths`, `beams`, `collision_radii` (m). Obstacles: outline discs `disc_obstacles`,
         `disc_x`, `disc_y`, `disc_radii`; polygons `polygon_obstacles`, `polygon_starts`
-        (vertex offsets, one more than polygons), `polygon_x`, `polygon_y`. Also `time` (s)."""
+        (vertex offsets, one more than polygons), `polygon_x`, `polygon_y`. Also `time` (s),
+        `goal` (x, y) and `goal_radius` (m)."""
         return self._native.state()
 
     @property

@@ -166,6 +166,12 @@ impl PyEnv {
                 "polygon_x" => polygon_x,
                 "polygon_y" => polygon_y,
             );
+            // state_into succeeded, so the world exists.
+            if let Some(world) = self.env.world() {
+                let (goal, radius) = world.goal();
+                d.set_item(intern!(py, "goal"), (goal.x, goal.y))?;
+                d.set_item(intern!(py, "goal_radius"), radius)?;
+            }
             Ok(d)
         })
     }
@@ -359,6 +365,8 @@ fn info_dict<'py>(py: Python<'py>, out: &StepOutcome) -> PyResult<Bound<'py, PyD
     info.set_item(intern!(py, "goal_distance"), e.goal_distance)?;
     info.set_item(intern!(py, "step"), e.step)?;
     info.set_item(intern!(py, "time"), e.time)?;
+    info.set_item(intern!(py, "min_clearance"), e.min_clearance)?;
+    info.set_item(intern!(py, "min_dcpa"), e.min_dcpa)?;
     Ok(info)
 }
 

@@ -429,6 +429,28 @@ pub struct EventSummary {
     pub step: u64,
     /// Simulated time (s).
     pub time: f64,
+    /// Smallest surface gap to any target ship at the end of the step: centre distance minus
+    /// both collision radii (m; negative on overlap, +inf without targets).
+    pub min_clearance: f64,
+    /// Smallest DCPA over the targets still approaching (tcpa > 0; m, +inf when none).
+    pub min_dcpa: f64,
+}
+
+fn min_clearance(world: &World) -> f64 {
+    let own = world.own();
+    world
+        .targets()
+        .iter()
+        .map(|t| (t.state.position - own.state.position).norm() - t.radius - own.radius)
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn min_dcpa(pairs: &[PairReport]) -> f64 {
+    pairs
+        .iter()
+        .filter(|p| p.tcpa > 0.0)
+        .map(|p| p.dcpa)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The result of one step (no heap data: returned by value).
@@ -784,6 +806,8 @@ impl<F: VelocityFilter> Env<F> {
             goal_distance: ev.goal_distance(),
             step: ev.step(),
             time: ev.time(),
+            min_clearance: min_clearance(world),
+            min_dcpa: min_dcpa(ev.pairs()),
         };
         let terminated = (events.collision && self.config.terminate_on_collision)
             || events.goal_reached
