@@ -1,0 +1,665 @@
+"""Batched rollouts, the evaluation suite, metrics with 95% confidence intervals, and outputs.
+
+Episodes run in batches through ``gymnasium.make_vec(id, num_envs=N,
+vectorization_mode="vector_entry_point")``: the policy acts on the whole observation batch and
+metrics accumulate with numpy over the batch axis. Episode ``i`` of a batch is seeded with
+``seeds[i]`` and runs until its first end; sub-environments that finished early keep
+stepping (their results are masked) until the batch is done.
+
+Metrics per episode:
+
+- rates (each a 0/1 per episode; Wilson score interval): ``collision``, ``near_miss``,
+  ``goal`` (reached), ``out_of_bounds``, ``timeout`` (truncated), ``rule14`` ... ``rule17``
+  (at least one step breaking the rule, from searoom's own encounter logic);
+- means (normal-approximation interval ``mean +- 1.96 s / sqrt(n)``, ``s`` the sample
+  standard deviation; chosen because it is simple, deterministic and close to the bootstrap
+  for the 20+ episodes of a suite row; None for ``n < 2``):
+  ``min_distance`` (smallest surface gap to a ship: centre distance minus both collision
+  radii, over episodes with traffic), ``min_dcpa`` (smallest DCPA to an approaching ship,
+  over episodes where one approached), ``path_ratio`` (path length over the straight line
+  from start to the goal circle, goal-reaching episodes only; the path is the executed
+  velocity over ground times dt summed over the steps), ``time_ratio`` (episode time over
+  the straight line's time at own ship's top speed, goal-reaching episodes only),
+  ``intervened`` and ``infeasible`` (each episode's fraction of steps where the shield
+  moved the command / found no safe velocity), ``return``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import sys
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from searoom._registration import ENV_IDS
+from searoom.env import FAMILIES, SearoomEnv
+from searoom.episode_log import RULES, EpisodeRecorder, write_episode_log
+from searoom.exceptions import InvalidArgumentError
+from searoom.policies import BUILTIN_POLICIES, Policy, load_policy
+
+__all__ = [
+    "MEAN_METRICS",
+    "RATE_METRICS",
+    "Case",
+    "EpisodeResult",
+    "evaluate",
+    "mean_ci",
+    "run_episodes",
+    "scenario_case",
+    "suite",
+    "summarize",
+    "wilson_interval",
+    "write_outputs",
+]
+
+Z95 = 1.959963984540054
+RATE_METRICS = ("goal", "collision", "near_miss", "out_of_bounds", "timeout", *RULES)
+MEAN_METRICS = (
+    "min_distance",
+    "min_dcpa",
+    "path_ratio",
+    "time_ratio",
+    "intervened",
+    "infeasible",
+    "return",
+)
+FAMILY_OF_ID = {family: env_id for env_id, family in ENV_IDS.items()}
+IMAZU_CASES = 22
+SUITES = ("default", "small", "tiny")
+
+
+def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion k / n (n > 0)."""
+    p = k / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def mean_ci(
+    values: Sequence[float], z: float = Z95
+) -> tuple[float | None, float | None, float | None]:
+    """(mean, lo, hi) with the normal-approximation interval; Nones when empty, no interval
+    for a single value."""
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        return None, None, None
+    m = float(v.mean())
+    if v.size < 2:
+        return m, None, None
+    half = z * float(v.std(ddof=1)) / math.sqrt(v.size)
+    return m, m - half, m + half
+
+
+# Suite -------------------------------------------------------------------------------------
+
+
+@dataclass
+class Case:
+    """Episodes run as one batch: an environment id, its arguments and the seeds."""
+
+    family: str  # the row label of the tables
+    env_id: str
+    env_kwargs: dict[str, Any]
+    seeds: list[int]
+    scenario: str | None  # recorded in the episode logs
+
+
+def scenario_case(scenario: str, seeds: Sequence[int], label: str | None = None) -> Case:
+    """A case for a family name (also ``_rough`` variants) or a scenario/situation file."""
+    if scenario in FAMILY_OF_ID:
+        return Case(label or scenario, FAMILY_OF_ID[scenario], {}, list(seeds), scenario)
+    base = scenario.removesuffix("_rough")
+    if scenario.endswith("_rough") and base in FAMILY_OF_ID:
+        return Case(
+            label or scenario, FAMILY_OF_ID[base], {"scenario": scenario}, list(seeds), scenario
+        )
+    if os.path.isfile(scenario):
+        name = label or Path(scenario).stem
+        return Case(name, "searoom/Mixed-v0", {"scenario": scenario}, list(seeds), scenario)
+    raise InvalidArgumentError(
+        f"scenario {scenario!r}: not a family ({', '.join(FAMILIES)}, each also with _rough) "
+        "and no such file"
+    )
+
+
+def suite(
+    name: str = "default",
+    *,
+    episodes: int | None = None,
+    seed: int = 0,
+    families: Sequence[str] | None = None,
+    imazu: bool | None = None,
+    scenario_dir: str | os.PathLike[str] | None = None,
+) -> list[Case]:
+    """The fixed evaluation suite.
+
+    - ``default``: every family except ``imazu`` with `episodes` (default 50) seeds
+      ``seed, seed + 1, ...``, plus the 22 Imazu cases (one episode each);
+    - ``small``: head_on, crossing_give_way, overtaken, multi_ship, 20 seeds, no Imazu;
+    - ``tiny``: head_on and crossing_stand_on, 3 seeds, no Imazu.
+
+    `families` replaces the family list, `imazu` switches the Imazu cases, and every
+    ``*.json`` / ``*.toml`` file of `scenario_dir` (scenarios or trafficgen situations) adds
+    one episode with `seed` under the row label of the folder's name.
+    """
+    presets = {
+        "default": ([f for f in FAMILIES if f != "imazu"], 50, True),
+        "small": (["head_on", "crossing_give_way", "overtaken", "multi_ship"], 20, False),
+        "tiny": (["head_on", "crossing_stand_on"], 3, False),
+    }
+    if name not in presets:
+        raise InvalidArgumentError(f"suite {name!r}: expected one of {SUITES}")
+    fams, n, with_imazu = presets[name]
+    fams = list(families) if families is not None else fams
+    n = n if episodes is None else episodes
+    if n < 1:
+        raise InvalidArgumentError(f"episodes={n}: must be at least 1")
+    with_imazu = with_imazu if imazu is None else imazu
+    seeds = list(range(seed, seed + n))
+    cases = [scenario_case(f, seeds) for f in fams]
+    if with_imazu:
+        cases += [
+            Case(
+                "imazu",
+                "searoom/Imazu-v0",
+                {"family_params": {"imazu_case": k}},
+                [seed],
+                f"imazu case {k}",
+            )
+            for k in range(1, IMAZU_CASES + 1)
+        ]
+    if scenario_dir is not None:
+        folder = Path(scenario_dir)
+        if not folder.is_dir():
+            raise InvalidArgumentError(f"scenario folder {folder}: no such directory")
+        files = sorted(p for p in folder.iterdir() if p.suffix in (".json", ".toml"))
+        if not files:
+            raise InvalidArgumentError(f"scenario folder {folder}: no .json or .toml files")
+        cases += [scenario_case(str(p), [seed], label=folder.name) for p in files]
+    return cases
+
+
+# Rollouts ----------------------------------------------------------------------------------
+
+
+@dataclass
+class EpisodeResult:
+    """One episode's metrics (see the module docstring), its log and video frames if asked."""
+
+    policy: str
+    family: str
+    seed: int
+    metrics: dict[str, float | bool | int | None]
+    log: dict[str, Any] | None = None
+    frames: list[np.ndarray] = field(default_factory=list)
+
+
+def _get(info: Mapping[str, Any], *path: str) -> np.ndarray:
+    for key in path:
+        info = info[key]
+    return np.asarray(info)
+
+
+def _info_at(info: Mapping[str, Any], i: int) -> dict[str, Any]:
+    """Sub-environment `i`'s info dict out of the vector env's dict of arrays."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key.startswith("_"):
+            continue
+        out[key] = _info_at(value, i) if isinstance(value, Mapping) else value[i]
+    return out
+
+
+def video_available() -> bool:
+    """Whether this build renders frames (`render_mode="rgb_array"`) and writes videos."""
+    try:
+        from searoom import render
+    except ImportError:
+        return False
+    return "rgb_array" in SearoomEnv.metadata.get("render_modes", []) and hasattr(
+        render, "write_video"
+    )
+
+
+def run_episodes(
+    case: Case,
+    policy: Policy,
+    *,
+    label: str | None = None,
+    record: bool = False,
+    video: bool = False,
+) -> list[EpisodeResult]:
+    """Runs one episode per seed of `case` as one batch; `record` builds episode logs,
+    `video` keeps rendered frames (needs `video_available()`)."""
+    if video and not video_available():
+        raise InvalidArgumentError(
+            "--video is not available: this build of searoom has no rgb_array render mode "
+            "and no searoom.render.write_video"
+        )
+    kwargs = {**case.env_kwargs, **policy.env_kwargs}
+    if video:
+        kwargs["render_mode"] = "rgb_array"
+    shield = kwargs.get("shield", "hivo")
+    seeds = np.asarray(case.seeds, dtype=np.int64)
+    n = len(seeds)
+    envs = gym.make_vec(case.env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    try:
+        obs, _ = envs.reset(seed=[int(s) for s in seeds])
+        states = envs.call("state")
+        start = np.array([[s["x"][0], s["y"][0]] for s in states])
+        goal = np.array([s["goal"] for s in states])
+        goal_radius = np.array([s["goal_radius"] for s in states])
+        # own_speed (observation entry 0) is speed / speed_max, so this is the top speed.
+        v0 = np.array([s["speeds"][0] for s in states])
+        v_top = np.where(obs[:, 0] > 0, v0 / np.maximum(obs[:, 0], 1e-9), np.nan)
+        straight = np.maximum(np.hypot(*(goal - start).T) - goal_radius, 1e-9)
+        recorders: list[EpisodeRecorder] = []
+        frames: list[list[np.ndarray]] = [[] for _ in range(n)]
+        if record:
+            for i in range(n):
+                rec = EpisodeRecorder(
+                    dt=1.0,
+                    env_id=case.env_id,
+                    scenario=case.scenario,
+                    seed=int(seeds[i]),
+                    policy=policy.name,
+                    shield=shield,
+                )
+                rec.start(states[i])
+                recorders.append(rec)
+        if video:
+            for i, frame in enumerate(envs.call("render")):
+                frames[i].append(np.asarray(frame))
+
+        active = np.ones(n, bool)
+        ret = np.zeros(n)
+        steps = np.zeros(n, np.int64)
+        zeros = {
+            k: np.zeros(n, bool)
+            for k in (
+                "collision",
+                "near_miss",
+                "goal",
+                "out_of_bounds",
+                "timeout",
+                "terminated",
+                *RULES,
+            )
+        }
+        flags = dict(zeros)
+        min_dist = np.full(n, np.inf)
+        min_dcpa = np.full(n, np.inf)
+        n_intervened = np.zeros(n)
+        n_infeasible = np.zeros(n)
+        path = np.zeros(n)
+        dt = np.ones(n)
+        k = 0
+        while active.any():
+            actions = policy.act(obs, seeds, k)
+            obs, reward, terminated, truncated, info = envs.step(actions)
+            a = active
+            ret[a] += reward[a]
+            steps[a] += 1
+            flags["collision"][a] |= _get(info, "collision")[a]
+            flags["near_miss"][a] |= _get(info, "near_miss")[a]
+            for r in RULES:
+                flags[r][a] |= _get(info, "violations", r)[a]
+            min_dist[a] = np.minimum(min_dist[a], _get(info, "min_clearance")[a])
+            min_dcpa[a] = np.minimum(min_dcpa[a], _get(info, "min_dcpa")[a])
+            n_intervened[a] += _get(info, "shield", "intervened")[a]
+            n_infeasible[a] += _get(info, "shield", "infeasible")[a]
+            executed = _get(info, "shield", "executed")
+            dt[a] = (_get(info, "time") / np.maximum(_get(info, "step"), 1))[a]
+            path[a] += np.hypot(executed[a, 0], executed[a, 1]) * dt[a]
+            if record or video:
+                live = np.flatnonzero(a)
+                if record:
+                    states = envs.call("state")
+                    for i in live:
+                        recorders[i].add(states[i], float(reward[i]), _info_at(info, i))
+                if video:
+                    rendered = envs.call("render")
+                    for i in live:
+                        frames[i].append(np.asarray(rendered[i]))
+            done = a & (terminated | truncated)
+            flags["goal"][done] = _get(info, "goal_reached")[done]
+            flags["out_of_bounds"][done] = _get(info, "out_of_bounds")[done]
+            flags["timeout"][done] = truncated[done]
+            flags["terminated"][done] = terminated[done]
+            active = a & ~done
+            k += 1
+    finally:
+        envs.close()
+
+    results = []
+    t_straight = straight / v_top
+    for i in range(n):
+        goal_i = bool(flags["goal"][i])
+        m: dict[str, Any] = {key: bool(flags[key][i]) for key in zeros}
+        m.update(
+            steps=int(steps[i]),
+            time=float(steps[i] * dt[i]),
+            min_distance=_finite(min_dist[i]),
+            min_dcpa=_finite(min_dcpa[i]),
+            path_ratio=float(path[i] / straight[i]) if goal_i else None,
+            time_ratio=_finite(steps[i] * dt[i] / t_straight[i]) if goal_i else None,
+            intervened=float(n_intervened[i] / steps[i]),
+            infeasible=float(n_infeasible[i] / steps[i]),
+            **{"return": float(ret[i])},
+        )
+        log = None
+        if record:
+            rec = recorders[i]
+            rec.meta["dt"] = float(dt[i])
+            rec.finish(
+                {
+                    "terminated": m["terminated"],
+                    "truncated": m["timeout"],
+                    "collision": m["collision"],
+                    "goal_reached": goal_i,
+                    "out_of_bounds": m["out_of_bounds"],
+                    "steps": m["steps"],
+                    "return": m["return"],
+                    "min_distance": m["min_distance"],
+                    "min_dcpa": m["min_dcpa"],
+                }
+            )
+            log = rec.log()
+        results.append(
+            EpisodeResult(label or policy.name, case.family, int(seeds[i]), m, log, frames[i])
+        )
+    return results
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+# Summary -----------------------------------------------------------------------------------
+
+
+def summarize(results: Iterable[EpisodeResult]) -> list[dict[str, Any]]:
+    """One row per (policy, family), in first-seen order: each metric as
+    ``{"value", "lo", "hi", "n"}``; rates as fractions."""
+    groups: dict[tuple[str, str], list[EpisodeResult]] = {}
+    for r in results:
+        groups.setdefault((r.policy, r.family), []).append(r)
+    rows = []
+    for (policy, family), eps in groups.items():
+        row: dict[str, Any] = {"policy": policy, "family": family, "episodes": len(eps)}
+        for key in RATE_METRICS:
+            k = sum(bool(e.metrics[key]) for e in eps)
+            lo, hi = wilson_interval(k, len(eps))
+            row[key] = {"value": k / len(eps), "lo": lo, "hi": hi, "n": len(eps)}
+        for key in MEAN_METRICS:
+            vals = [e.metrics[key] for e in eps if e.metrics[key] is not None]
+            value, lo, hi = mean_ci(vals)  # type: ignore[arg-type]
+            row[key] = {"value": value, "lo": lo, "hi": hi, "n": len(vals)}
+        rows.append(row)
+    return rows
+
+
+_TABLE = (
+    ("goal", "goal %", 100),
+    ("collision", "collision %", 100),
+    ("near_miss", "near miss %", 100),
+    ("min_distance", "min dist (m)", 1),
+    ("min_dcpa", "min DCPA (m)", 1),
+    ("rule14", "R14 %", 100),
+    ("rule15", "R15 %", 100),
+    ("rule16", "R16 %", 100),
+    ("rule17", "R17 %", 100),
+    ("path_ratio", "path ratio", 1),
+    ("time_ratio", "time ratio", 1),
+    ("intervened", "intervened %", 100),
+    ("infeasible", "infeasible %", 100),
+)
+
+
+def _cell(m: Mapping[str, Any], scale: float) -> str:
+    if m["value"] is None:
+        return "n/a"
+    digits = 0 if scale == 100 or abs(m["value"]) >= 100 else 2
+    v = f"{m['value'] * scale:.{digits}f}"
+    if m["lo"] is None:
+        return v
+    return f"{v} [{m['lo'] * scale:.{digits}f}, {m['hi'] * scale:.{digits}f}]"
+
+
+def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The comparison table: value [95% CI] per metric."""
+    header = ["policy", "family", "n", *(h for _, h, _ in _TABLE)]
+    lines = ["| " + " | ".join(header) + " |", "|---|---|" + "---:|" * (len(header) - 2)]
+    for row in rows:
+        cells = [f"`{row['policy']}`", row["family"], str(row["episodes"])]
+        cells += [_cell(row[key], scale) for key, _, scale in _TABLE]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def check_writable(out: str | os.PathLike[str]) -> Path:
+    """Creates `out` and proves it writable, or raises InvalidArgumentError saying why."""
+    path = Path(out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".searoom-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise InvalidArgumentError(
+            f"output folder {path}: cannot write there ({e.strerror or e})"
+        ) from None
+    return path
+
+
+def write_outputs(
+    out: str | os.PathLike[str],
+    results: Sequence[EpisodeResult],
+    rows: Sequence[Mapping[str, Any]],
+    *,
+    figures: bool = True,
+    meta: Mapping[str, Any] | None = None,
+) -> dict[str, Path]:
+    """metrics.md, metrics.csv (long format), metrics.json (rows and per-episode metrics),
+    episode logs of the results that have one (episodes/), and with `figures` the bar charts
+    and trajectory plots. Returns the paths written, by kind."""
+    out = check_writable(out)
+    paths: dict[str, Path] = {}
+    paths["markdown"] = out / "metrics.md"
+    paths["markdown"].write_text(markdown_table(rows) + "\n")
+    paths["csv"] = out / "metrics.csv"
+    with open(paths["csv"], "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["policy", "family", "metric", "value", "lo", "hi", "n"])
+        for row in rows:
+            for key in (*RATE_METRICS, *MEAN_METRICS):
+                m = row[key]
+                w.writerow(
+                    [row["policy"], row["family"], key, m["value"], m["lo"], m["hi"], m["n"]]
+                )
+    paths["json"] = out / "metrics.json"
+    episodes = [
+        {"policy": r.policy, "family": r.family, "seed": r.seed, **r.metrics} for r in results
+    ]
+    doc = {"meta": dict(meta or {}), "rows": list(rows), "episodes": episodes}
+    paths["json"].write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    logged = [r for r in results if r.log is not None]
+    if logged:
+        folder = out / "episodes"
+        folder.mkdir(exist_ok=True)
+        for k, r in enumerate(logged):
+            write_episode_log(r.log, folder / f"episode_{k:04d}.json")  # type: ignore[arg-type]
+        paths["episodes"] = folder
+    if figures:
+        paths.update(_figures(out, rows, logged))
+    return paths
+
+
+_FIGURE_METRICS = (
+    ("goal", "goal rate"),
+    ("collision", "collision rate"),
+    ("near_miss", "near-miss rate"),
+    ("min_distance", "minimum distance (m)"),
+    ("intervened", "shield intervention rate"),
+)
+
+
+def _figures(
+    out: Path, rows: Sequence[Mapping[str, Any]], logged: Sequence[EpisodeResult]
+) -> dict[str, Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = {}
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    families = list(dict.fromkeys(r["family"] for r in rows))
+    by = {(r["policy"], r["family"]): r for r in rows}
+    width = 0.8 / max(len(policies), 1)
+    for key, title in _FIGURE_METRICS:
+        fig, ax = plt.subplots(figsize=(max(6, 1.6 * len(families)), 3.6))
+        for j, pol in enumerate(policies):
+            xs, ys, err = [], [], [[], []]
+            for i, fam in enumerate(families):
+                m = by.get((pol, fam), {}).get(key)
+                if m is None or m["value"] is None:
+                    continue
+                xs.append(i + (j - (len(policies) - 1) / 2) * width)
+                ys.append(m["value"])
+                lo = m["lo"] if m["lo"] is not None else m["value"]
+                hi = m["hi"] if m["hi"] is not None else m["value"]
+                err[0].append(max(m["value"] - lo, 0.0))  # Wilson bounds round past p
+                err[1].append(max(hi - m["value"], 0.0))
+            ax.bar(xs, ys, width, yerr=err, capsize=3, label=pol)
+        ax.set_xticks(range(len(families)), families, rotation=20, ha="right")
+        ax.set_ylabel(title)
+        ax.set_title(f"{title}, 95% CI")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        paths[f"figure_{key}"] = out / f"fig_{key}.png"
+        fig.savefig(paths[f"figure_{key}"], dpi=110)
+        plt.close(fig)
+    for fam in families:
+        logs = [r for r in logged if r.family == fam]
+        if not logs:
+            continue
+        fig, axes = plt.subplots(1, len(logs), figsize=(3.6 * len(logs), 3.8), squeeze=False)
+        for ax, r in zip(axes[0], logs, strict=True):
+            _trajectory(ax, r.log)  # type: ignore[arg-type]
+            ax.set_title(f"{r.policy}\nseed {r.seed}", fontsize=8)
+        fig.suptitle(fam)
+        fig.tight_layout()
+        name = "".join(c if c.isalnum() or c in "-_" else "_" for c in fam)
+        paths[f"trajectories_{fam}"] = out / f"traj_{name}.png"
+        fig.savefig(paths[f"trajectories_{fam}"], dpi=110)
+        plt.close(fig)
+    return paths
+
+
+def _trajectory(ax: Any, log: Mapping[str, Any]) -> None:
+    import matplotlib.patches as mpatches
+
+    for d in log["obstacles"]["discs"]:
+        ax.add_patch(mpatches.Circle((d[0], d[1]), d[2], color="0.6"))
+    for poly in log["obstacles"]["polygons"]:
+        ax.add_patch(mpatches.Polygon(poly, color="0.6"))
+    for ship in log["ships"][1:]:
+        ax.plot(ship["x"], ship["y"], color="0.5", lw=0.8)
+        ax.plot(ship["x"][0], ship["y"][0], "o", color="0.5", ms=3)
+    ego = log["ships"][0]
+    ax.plot(ego["x"], ego["y"], color="tab:blue", lw=1.4)
+    ax.plot(ego["x"][0], ego["y"][0], "o", color="tab:blue", ms=4)
+    g = log["goal"]
+    ax.add_patch(mpatches.Circle((g["x"], g["y"]), max(g["radius"], 5), fill=False, color="g"))
+    end = (
+        "collision"
+        if log["outcome"]["collision"]
+        else ("goal" if log["outcome"]["goal_reached"] else "no goal")
+    )
+    ax.set_xlabel(f"x east (m): {end}", fontsize=7)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.tick_params(labelsize=6)
+
+
+# The whole evaluation ----------------------------------------------------------------------
+
+
+def parse_policy_spec(spec: str, shield: str | None = None) -> tuple[str, str | None]:
+    """``NAME_OR_MODEL[@SHIELD]`` into (name, shield); the suffix wins over `shield`."""
+    if "@" in spec:
+        name, _, mode = spec.rpartition("@")
+        return name, mode
+    return spec, shield
+
+
+def policy_label(name: str, policy: Policy) -> str:
+    """``NAME@SHIELD``; a model is named by its run folder (or file stem)."""
+    if name not in BUILTIN_POLICIES:
+        path = Path(name)
+        name = path.parent.name if path.stem == "model" and path.parent.name else path.stem
+    return f"{name}@{policy.env_kwargs.get('shield', 'hivo')}"
+
+
+def evaluate(
+    policies: Sequence[str],
+    cases: Sequence[Case],
+    *,
+    shield: str | None = None,
+    trajectories: bool = True,
+    progress: bool = True,
+) -> list[EpisodeResult]:
+    """Every policy (``NAME[@SHIELD]``) on every case; the first seed of each family is also
+    recorded as an episode log (trajectory plots) when `trajectories`."""
+    loaded = []
+    for spec in policies:
+        name, mode = parse_policy_spec(spec, shield)
+        policy = load_policy(name, mode)
+        loaded.append((policy_label(name, policy), policy))
+    total = len(loaded) * sum(len(c.seeds) for c in cases)
+    bar = _progress(total, progress)
+    results: list[EpisodeResult] = []
+    try:
+        for label, policy in loaded:
+            seen: set[str] = set()
+            for case in cases:
+                record = trajectories and case.family not in seen
+                seen.add(case.family)
+                if record and len(case.seeds) > 1:
+                    # One logged episode (the first seed), the rest unrecorded in one batch.
+                    first = Case(
+                        case.family, case.env_id, case.env_kwargs, case.seeds[:1], case.scenario
+                    )
+                    rest = Case(
+                        case.family, case.env_id, case.env_kwargs, case.seeds[1:], case.scenario
+                    )
+                    results += run_episodes(first, policy, label=label, record=True)
+                    results += run_episodes(rest, policy, label=label)
+                else:
+                    results += run_episodes(case, policy, label=label, record=record)
+                if bar is not None:
+                    bar.update(len(case.seeds))
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+def _progress(total: int, enabled: bool) -> Any:
+    if not enabled:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, unit="episode", file=sys.stderr, dynamic_ncols=True)
