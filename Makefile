@@ -29,7 +29,7 @@ build: deps
 	$(VENV)/bin/maturin develop --release --uv --quiet
 
 demo: build
-	$(PY) -m searoom.demo
+	$(PY) training/demo.py --out demo-out
 
 rust-check: deps
 	cargo fmt --all -- --check

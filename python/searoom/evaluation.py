@@ -118,11 +118,10 @@ def scenario_case(scenario: str, seeds: Sequence[int], label: str | None = None)
     """A case for a family name (also ``_rough`` variants) or a scenario/situation file."""
     if scenario in FAMILY_OF_ID:
         return Case(label or scenario, FAMILY_OF_ID[scenario], {}, list(seeds), scenario)
-    base = scenario.removesuffix("_rough")
-    if scenario.endswith("_rough") and base in FAMILY_OF_ID:
-        return Case(
-            label or scenario, FAMILY_OF_ID[base], {"scenario": scenario}, list(seeds), scenario
-        )
+    if scenario.removesuffix("_rough") in FAMILIES:
+        # Families without an id of their own (overtaken, the _rough variants).
+        env_id = FAMILY_OF_ID.get(scenario.removesuffix("_rough"), "searoom/Mixed-v0")
+        return Case(label or scenario, env_id, {"scenario": scenario}, list(seeds), scenario)
     if os.path.isfile(scenario):
         name = label or Path(scenario).stem
         return Case(name, "searoom/Mixed-v0", {"scenario": scenario}, list(seeds), scenario)
@@ -404,6 +403,8 @@ def summarize(results: Iterable[EpisodeResult]) -> list[dict[str, Any]]:
         for key in MEAN_METRICS:
             vals = [e.metrics[key] for e in eps if e.metrics[key] is not None]
             value, lo, hi = mean_ci(vals)  # type: ignore[arg-type]
+            if key in ("intervened", "infeasible") and lo is not None:
+                lo, hi = max(lo, 0.0), min(hi, 1.0)  # fractions: the interval stays in [0, 1]
             row[key] = {"value": value, "lo": lo, "hi": hi, "n": len(vals)}
         rows.append(row)
     return rows

@@ -199,7 +199,8 @@ class ModelPolicy(Policy):
 
             with open(stats, "rb") as f:
                 vecnorm = pickle.load(f)  # written by training next to the model
-            self.obs_rms = (vecnorm.obs_rms, vecnorm.clip_obs, vecnorm.epsilon)
+            if vecnorm.norm_obs:
+                self.obs_rms = (vecnorm.obs_rms, vecnorm.clip_obs, vecnorm.epsilon)
 
     def act(self, obs: np.ndarray, seeds: np.ndarray, step: int) -> np.ndarray:
         if self.obs_rms is not None:
