@@ -24,12 +24,11 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 import searoom
+import yaml
 from searoom import evaluation as ev
-from searoom.policies import load_policy
 from searoom.exceptions import InvalidArgumentError
+from searoom.policies import load_policy
 from searoom.vector import make_sb3_vec_env
 
 HERE = Path(__file__).resolve().parent
