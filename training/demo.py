@@ -39,11 +39,26 @@ def main(argv: list[str] | None = None) -> int:
     for shield in ("hivo", "off"):
         run = out / f"ppo-{shield}"
         print(f"\n== PPO on {args.env}, shield {shield}, {args.timesteps} steps ==", flush=True)
-        train.main([
-            "--algo", "ppo", "--env", args.env, "--shield", shield, "--seed", str(args.seed),
-            "--hp", f"n_timesteps={args.timesteps}", "--out", str(run), "--eval-episodes", "0",
-            "--checkpoint-freq", str(10**9),
-        ])  # fmt: skip
+        train.main(
+            [
+                "--algo",
+                "ppo",
+                "--env",
+                args.env,
+                "--shield",
+                shield,
+                "--seed",
+                str(args.seed),
+                "--hp",
+                f"n_timesteps={args.timesteps}",
+                "--out",
+                str(run),
+                "--eval-episodes",
+                "0",
+                "--checkpoint-freq",
+                str(10**9),
+            ]
+        )
         runs[shield] = run / "model.zip"
 
     print(f"\n== evaluation: small suite, {args.episodes} seeds per family ==", flush=True)

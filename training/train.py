@@ -108,8 +108,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--shield", choices=SHIELDS, default="hivo")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--hyperparams", type=Path, default=None, help="YAML file (zoo format)")
-    p.add_argument("--hp", action="append", default=[], metavar="KEY=VALUE",
-                   help="override one hyperparameter, e.g. --hp n_timesteps=20000")  # fmt: skip
+    p.add_argument(
+        "--hp",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one hyperparameter, e.g. --hp n_timesteps=20000",
+    )
     p.add_argument("--env-kwargs", default="{}", help="JSON dict of extra env arguments")
     p.add_argument("--out", type=Path, default=None, help="run folder (default runs/NAME)")
     p.add_argument("--eval-episodes", type=int, default=20, help="final evaluation episodes")
@@ -118,12 +123,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--device", default="cpu")
     args = p.parse_args(argv)
 
+    if args.env not in searoom.ENV_IDS:
+        p.error(f"--env {args.env!r}: expected one of {sorted(searoom.ENV_IDS)}")
     import stable_baselines3 as sb3
     import torch
     from stable_baselines3.common.callbacks import CheckpointCallback
-
-    if args.env not in searoom.ENV_IDS:
-        p.error(f"--env {args.env!r}: expected one of {sorted(searoom.ENV_IDS)}")
     hp = load_hyperparams(args.algo, args.env, args.hyperparams)
     for item in args.hp:
         key, sep, value = item.partition("=")
@@ -154,8 +158,14 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)  # small MLPs: threads only add overhead, and keep runs repeatable
     env = make_env(args.env, run["n_envs"], args.seed, env_kwargs, run["normalize"])
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "dqn": sb3.DQN}[args.algo]
-    model = cls(env=env, seed=args.seed, verbose=0, tensorboard_log=str(out / "tb"),
-                device=args.device, **kwargs)  # fmt: skip
+    model = cls(
+        env=env,
+        seed=args.seed,
+        verbose=0,
+        tensorboard_log=str(out / "tb"),
+        device=args.device,
+        **kwargs,
+    )
     checkpoints = CheckpointCallback(
         save_freq=max(args.checkpoint_freq // run["n_envs"], 1),
         save_path=str(out / "checkpoints"),
@@ -163,8 +173,12 @@ def main(argv: list[str] | None = None) -> int:
         save_vecnormalize=bool(run["normalize"]),
     )
     t0 = time.time()
-    model.learn(run["n_timesteps"], callback=checkpoints, progress_bar=not args.no_progress,
-                tb_log_name=name)  # fmt: skip
+    model.learn(
+        run["n_timesteps"],
+        callback=checkpoints,
+        progress_bar=not args.no_progress,
+        tb_log_name=name,
+    )
     train_seconds = time.time() - t0
     model.save(out / "model.zip")
     if run["normalize"]:
@@ -175,8 +189,9 @@ def main(argv: list[str] | None = None) -> int:
     # Final evaluation on the training id with unseen seeds, with the training shield.
     if args.eval_episodes > 0:
         family = searoom.ENV_IDS[args.env]
-        seeds = list(range(EVAL_SEED_OFFSET + args.seed, EVAL_SEED_OFFSET + args.seed
-                           + args.eval_episodes))  # fmt: skip
+        seeds = list(
+            range(EVAL_SEED_OFFSET + args.seed, EVAL_SEED_OFFSET + args.seed + args.eval_episodes)
+        )
         base = {k: v for k, v in env_kwargs.items() if k not in ("shield", "action_type")}
         case = ev.Case(family, args.env, base, seeds, family)
         policy = load_policy(str(out / "model.zip"), args.shield)
@@ -184,13 +199,18 @@ def main(argv: list[str] | None = None) -> int:
         rows = ev.summarize(results)
         table = ev.markdown_table(rows)
         (out / "evaluation.md").write_text(table + "\n")
-        doc = {"train_seconds": train_seconds, "rows": rows,
-               "episodes": [{"seed": r.seed, **r.metrics} for r in results]}  # fmt: skip
+        doc = {
+            "train_seconds": train_seconds,
+            "rows": rows,
+            "episodes": [{"seed": r.seed, **r.metrics} for r in results],
+        }
         (out / "evaluation.json").write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n")
         print(table)
         goal = rows[0]["goal"]
-        print(f"goal rate {goal['value']:.0%} [{goal['lo']:.0%}, {goal['hi']:.0%}] "
-              f"over {args.eval_episodes} episodes")  # fmt: skip
+        print(
+            f"goal rate {goal['value']:.0%} [{goal['lo']:.0%}, {goal['hi']:.0%}] "
+            f"over {args.eval_episodes} episodes"
+        )
     return 0
 
 

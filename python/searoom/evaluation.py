@@ -523,6 +523,8 @@ def _figures(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from searoom.plot import plot_episode_log
+
     paths = {}
     policies = list(dict.fromkeys(r["policy"] for r in rows))
     families = list(dict.fromkeys(r["family"] for r in rows))
@@ -557,8 +559,10 @@ def _figures(
             continue
         fig, axes = plt.subplots(1, len(logs), figsize=(3.6 * len(logs), 3.8), squeeze=False)
         for ax, r in zip(axes[0], logs, strict=True):
-            _trajectory(ax, r.log)  # type: ignore[arg-type]
-            ax.set_title(f"{r.policy}\nseed {r.seed}", fontsize=8)
+            plot_episode_log(r.log, ax=ax)  # type: ignore[arg-type]
+            o = r.log["outcome"]  # type: ignore[index]
+            end = "collision" if o["collision"] else "goal" if o["goal_reached"] else "no goal"
+            ax.set_title(f"{r.policy}, seed {r.seed}: {end}", fontsize=8)
         fig.suptitle(fam)
         fig.tight_layout()
         name = "".join(c if c.isalnum() or c in "-_" else "_" for c in fam)
@@ -566,31 +570,6 @@ def _figures(
         fig.savefig(paths[f"trajectories_{fam}"], dpi=110)
         plt.close(fig)
     return paths
-
-
-def _trajectory(ax: Any, log: Mapping[str, Any]) -> None:
-    import matplotlib.patches as mpatches
-
-    for d in log["obstacles"]["discs"]:
-        ax.add_patch(mpatches.Circle((d[0], d[1]), d[2], color="0.6"))
-    for poly in log["obstacles"]["polygons"]:
-        ax.add_patch(mpatches.Polygon(poly, color="0.6"))
-    for ship in log["ships"][1:]:
-        ax.plot(ship["x"], ship["y"], color="0.5", lw=0.8)
-        ax.plot(ship["x"][0], ship["y"][0], "o", color="0.5", ms=3)
-    ego = log["ships"][0]
-    ax.plot(ego["x"], ego["y"], color="tab:blue", lw=1.4)
-    ax.plot(ego["x"][0], ego["y"][0], "o", color="tab:blue", ms=4)
-    g = log["goal"]
-    ax.add_patch(mpatches.Circle((g["x"], g["y"]), max(g["radius"], 5), fill=False, color="g"))
-    end = (
-        "collision"
-        if log["outcome"]["collision"]
-        else ("goal" if log["outcome"]["goal_reached"] else "no goal")
-    )
-    ax.set_xlabel(f"x east (m): {end}", fontsize=7)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.tick_params(labelsize=6)
 
 
 # The whole evaluation ----------------------------------------------------------------------
