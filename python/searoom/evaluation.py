@@ -557,8 +557,12 @@ def _figures(
         logs = [r for r in logged if r.family == fam]
         if not logs:
             continue
-        fig, axes = plt.subplots(1, len(logs), figsize=(3.6 * len(logs), 3.8), squeeze=False)
-        for ax, r in zip(axes[0], logs, strict=True):
+        cols = min(len(logs), 3)
+        rows_ = math.ceil(len(logs) / cols)
+        fig, axes = plt.subplots(rows_, cols, figsize=(5 * cols, 4.6 * rows_), squeeze=False)
+        for ax in axes.flat[len(logs) :]:
+            ax.set_visible(False)
+        for ax, r in zip(axes.flat, logs, strict=False):
             plot_episode_log(r.log, ax=ax)  # type: ignore[arg-type]
             o = r.log["outcome"]  # type: ignore[index]
             end = "collision" if o["collision"] else "goal" if o["goal_reached"] else "no goal"
