@@ -126,3 +126,12 @@ def test_suite_options(tmp_path):
         ev.suite("huge")
     with pytest.raises(searoom.InvalidArgumentError, match="not a family"):
         ev.scenario_case("head_of", [0])
+
+
+def test_builtin_policies_on_discrete_actions():
+    case = ev.scenario_case("crossing_stand_on", [0, 1, 2])
+    goal = ev.run_episodes(case, load_policy("goal", "off", action_type="discrete"))
+    assert all(r.metrics["goal"] for r in goal)
+    # Random manoeuvres are valid indices (the env rejects anything else) and wander off.
+    random = ev.run_episodes(case, load_policy("random", "off", action_type="discrete"))
+    assert not any(r.metrics["goal"] for r in random)

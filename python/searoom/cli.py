@@ -144,18 +144,24 @@ def rollout(args: argparse.Namespace) -> int:
     out = ev.check_writable(args.out)
     policy = load_policy(args.policy, args.shield)
     seeds = list(range(args.seed, args.seed + args.episodes))
-    case = ev.scenario_case(args.scenario, seeds)
-    results = ev.run_episodes(
-        case, policy, label=ev.policy_label(args.policy, policy), record=True, video=args.video
-    )
+    ev.scenario_case(args.scenario, seeds)  # rejects an unknown scenario before any work
     from searoom.episode_log import write_episode_log
 
-    for k, r in enumerate(results):
-        write_episode_log(r.log, out / f"episode_{k:04d}.json")  # type: ignore[arg-type]
-        if args.video:
-            from searoom.render import write_video  # type: ignore[attr-defined]
+    label = ev.policy_label(args.policy, policy)
+    # With video, one episode at a time: a 600 x 600 episode is about 1 MB per frame.
+    batches = [seeds] if not args.video else [[s] for s in seeds]
+    results = []
+    for batch in batches:
+        part = ev.scenario_case(args.scenario, batch)
+        for r in ev.run_episodes(part, policy, label=label, record=True, video=args.video):
+            k = len(results)
+            write_episode_log(r.log, out / f"episode_{k:04d}.json")  # type: ignore[arg-type]
+            if args.video:
+                from searoom.render import write_video
 
-            write_video(r.frames, out / f"episode_{k:04d}.mp4", args.fps)
+                write_video(r.frames, out / f"episode_{k:04d}.mp4", args.fps)
+                r.frames = []
+            results.append(r)
     rows = ev.summarize(results)
     table = ev.markdown_table(rows)
     (out / "summary.md").write_text(table + "\n")
