@@ -936,3 +936,29 @@ fn a_breakwater_fills_one_slot_with_the_disc_dead_ahead() {
     assert!(first[feature("rel_y")].abs() < 0.004, "{first:?}");
     assert!((first[feature("rel_x")] - 0.169).abs() < 0.004, "{first:?}");
 }
+
+#[test]
+fn min_clearance_and_min_dcpa_summarise_the_targets() {
+    let (mut env, mut obs) = continuous(&scenario(vec![], vec![]));
+    let o = env.step(Action::Continuous([0.0, 0.0]), &mut obs).unwrap();
+    assert_eq!(o.events.min_clearance, f64::INFINITY);
+    assert_eq!(o.events.min_dcpa, f64::INFINITY);
+    // One target closing head-on (10 m off the track), one farther astern and receding.
+    let sc = scenario(
+        vec![
+            target([10.0, 600.0], SOUTH, 3.0, cv()),
+            target([0.0, -800.0], SOUTH, 3.0, cv()),
+        ],
+        vec![],
+    );
+    let (mut env, mut obs) = continuous(&sc);
+    let o = env.step(Action::Continuous([0.0, 0.0]), &mut obs).unwrap();
+    let world = env.world().unwrap();
+    let (own, ahead) = (world.own(), &world.targets()[0]);
+    let gap = (ahead.state.position - own.state.position).norm() - ahead.radius - own.radius;
+    assert_eq!(o.events.min_clearance, gap);
+    let pairs = world.events().pairs();
+    assert!(pairs[0].tcpa > 0.0 && pairs[1].tcpa < 0.0);
+    assert_eq!(o.events.min_dcpa, pairs[0].dcpa);
+    assert!(o.events.min_dcpa < 15.0, "{}", o.events.min_dcpa);
+}
