@@ -143,8 +143,10 @@ class SearoomVectorEnv(VectorEnv):
       SAME_STEP: an environment that ended has its last observation in `infos["final_obs"]`
       (an object array) and its info in `infos["final_info"]`, under `_final_obs` /
       `_final_info` masks.
-    - `call("state")`, `get_attr`, `set_attr` are answered per environment by
-      `env_state(i)`-backed views; `state(i)` gives environment i's true state.
+    - `call("state")` gives every environment's true state (`state(i)` one), `call`,
+      `get_attr` and `set_attr` reach per-environment views (`seed`, `sensing_range`, the
+      single spaces, attributes set on them). No rendering: use `SearoomEnv` or a
+      `vectorization_mode="sync"` batch for pictures.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 - Gymnasium's class attribute
@@ -194,6 +196,10 @@ class SearoomVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._started = np.zeros(self.num_envs, dtype=np.bool_)
         self._ready = False
+        self._views = [
+            _EnvView(self, i, self.single_observation_space, self.single_action_space)
+            for i in range(self.num_envs)
+        ]
 
     @property
     def threads(self) -> int:
@@ -261,6 +267,38 @@ class SearoomVectorEnv(VectorEnv):
         """The episode seed of each environment's present episode."""
         return self._native.seeds()
 
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Per environment: the method `name` called with the arguments, or the attribute
+        `name` (`state`, `seed`, `sensing_range`, `render_mode`, the single spaces, or any
+        attribute set with `set_attr`). The native batch does not render: `call("render")`
+        raises; render single environments (`SearoomEnv(render_mode="rgb_array")`) or a
+        `vectorization_mode="sync"` batch."""
+        if name == "render":
+            raise InvalidArgumentError(
+                "the native batch does not render; use SearoomEnv(render_mode='rgb_array') or "
+                "gymnasium.make_vec(..., vectorization_mode='sync', render_mode='rgb_array')"
+            )
+        out = []
+        for view in self._views:
+            value = getattr(view, name)
+            out.append(value(*args, **kwargs) if callable(value) else value)
+        return tuple(out)
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """The attribute `name` of every environment (see `call`)."""
+        return tuple(getattr(view, name) for view in self._views)
+
+    def set_attr(self, name: str, values: list[Any] | tuple[Any, ...] | Any) -> None:
+        """Sets the attribute `name` of every environment: one value each, or one for all."""
+        if not isinstance(values, list | tuple):
+            values = [values] * self.num_envs
+        if len(values) != self.num_envs:
+            raise InvalidArgumentError(
+                f"set_attr: {len(values)} values for num_envs={self.num_envs}"
+            )
+        for view, value in zip(self._views, values, strict=True):
+            setattr(view, name, value)
+
     def close_extras(self, **kwargs: Any) -> None:
         """Nothing to release: the native batch is freed with the object."""
 
@@ -269,16 +307,17 @@ class SearoomVectorEnv(VectorEnv):
 
 
 class _EnvView:
-    """What `get_attr`, `set_attr` and `env_method` of the SB3 batch reach for environment
-    `index`: its episode seed, sensing range, true state, the spaces, and attributes set on it."""
+    """What the per-environment calls of a batch (`call`, `get_attr`, `set_attr`,
+    `env_method`) reach for environment `index`: its episode seed, sensing range, true state,
+    the single spaces, and attributes set on it."""
 
-    def __init__(self, batch: SearoomVecEnv, index: int) -> None:
+    def __init__(self, batch: Any, index: int, observation_space: Any, action_space: Any) -> None:
         self._batch = batch
         self._index = index
         self.render_mode = None
-        self.observation_space = batch.observation_space
-        self.action_space = batch.action_space
-        self.spec = batch.spec
+        self.observation_space = observation_space
+        self.action_space = action_space
+        self.spec = getattr(batch, "spec", None)
 
     @property
     def unwrapped(self) -> _EnvView:
@@ -339,7 +378,10 @@ if _VecEnv is not None:
             self.render_mode = None
             self._views: list[_EnvView] = []
             super().__init__(int(num_envs), obs_space, act_space)
-            self._views = [_EnvView(self, i) for i in range(self.num_envs)]
+            self._views = [
+                _EnvView(self, i, self.observation_space, self.action_space)
+                for i in range(self.num_envs)
+            ]
             self._started = np.zeros(self.num_envs, dtype=np.bool_)
             self._rng = np.random.default_rng()
             self._actions: np.ndarray | None = None

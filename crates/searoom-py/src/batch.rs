@@ -255,7 +255,7 @@ impl PyBatch {
                 .env(index)
                 .ok_or_else(|| Error::argument(format!("index {index} is not in 0..{n}")))?;
             env.state_into(&mut self.state)?;
-            state_dict(py, &self.state)
+            state_dict(py, &self.state, env)
         })
     }
 
@@ -457,7 +457,9 @@ const F_TTC_BEFORE: usize = 2;
 const F_TTC_AFTER: usize = 3;
 const F_GOAL_DISTANCE: usize = 4;
 const F_TIME: usize = 5;
-const F_COLS: usize = 6;
+const F_CLEARANCE: usize = 6;
+const F_DCPA: usize = 7;
+const F_COLS: usize = 8;
 /// Flag columns.
 const B_RULES: [usize; 4] = [0, 1, 2, 3];
 const B_INTERVENED: usize = 4;
@@ -524,6 +526,8 @@ impl Columns {
                 (F_TTC_AFTER, f.min_ttc_after),
                 (F_GOAL_DISTANCE, e.goal_distance),
                 (F_TIME, e.time),
+                (F_CLEARANCE, e.min_clearance),
+                (F_DCPA, e.min_dcpa),
             ] {
                 c.floats[col][i] = value;
             }
@@ -630,6 +634,8 @@ fn gym_info<'py>(
     put!(d, "goal_distance", f(F_GOAL_DISTANCE));
     put!(d, "step", i(I_STEP));
     put!(d, "time", f(F_TIME));
+    put!(d, "min_clearance", f(F_CLEARANCE));
+    put!(d, "min_dcpa", f(F_DCPA));
     Ok(d)
 }
 

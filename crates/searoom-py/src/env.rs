@@ -131,7 +131,7 @@ impl PyEnv {
     fn state<'py>(&mut self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         guard(|| {
             self.env.state_into(&mut self.state)?;
-            state_dict(py, &self.state)
+            state_dict(py, &self.state, &self.env)
         })
     }
 
@@ -178,7 +178,12 @@ impl PyEnv {
 }
 
 /// An [`EnvState`] as a dict of numpy arrays (keys documented in `searoom.env`).
-pub(crate) fn state_dict<'py>(py: Python<'py>, s: &EnvState) -> Result<Bound<'py, PyDict>> {
+/// `env`'s goal is added as `goal` (x, y) and `goal_radius`.
+pub(crate) fn state_dict<'py>(
+    py: Python<'py>,
+    s: &EnvState,
+    env: &Env<Shield>,
+) -> Result<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item(intern!(py, "time"), s.time)?;
     macro_rules! put {
@@ -209,6 +214,11 @@ pub(crate) fn state_dict<'py>(py: Python<'py>, s: &EnvState) -> Result<Bound<'py
         "polygon_x" => polygon_x,
         "polygon_y" => polygon_y,
     );
+    if let Some(world) = env.world() {
+        let (goal, radius) = world.goal();
+        d.set_item(intern!(py, "goal"), (goal.x, goal.y))?;
+        d.set_item(intern!(py, "goal_radius"), radius)?;
+    }
     Ok(d)
 }
 
@@ -366,6 +376,8 @@ fn info_dict<'py>(py: Python<'py>, out: &StepOutcome) -> PyResult<Bound<'py, PyD
     info.set_item(intern!(py, "goal_distance"), e.goal_distance)?;
     info.set_item(intern!(py, "step"), e.step)?;
     info.set_item(intern!(py, "time"), e.time)?;
+    info.set_item(intern!(py, "min_clearance"), e.min_clearance)?;
+    info.set_item(intern!(py, "min_dcpa"), e.min_dcpa)?;
     Ok(info)
 }
 
