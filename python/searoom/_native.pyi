@@ -351,6 +351,8 @@ class Batch:
         """The sensing range of environment `index`'s episode (m)."""
     def _inject_panic(self, index: int) -> None:
         """Tests only: the next step of environment `index` panics."""
+    def _bench_steps(self, steps: int, seed: int) -> float:
+        """Benchmarks: `steps` batch steps with random actions drawn in Rust; the seconds."""
 
 @final
 class Env:

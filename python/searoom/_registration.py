@@ -25,7 +25,7 @@ def register_envs() -> None:
         gym.register(
             id=env_id,
             entry_point="searoom.env:SearoomEnv",
-            vector_entry_point="searoom.vector:SearoomVectorEnv",
+            vector_entry_point="searoom.vector:make_vector_env",
             max_episode_steps=None,
             kwargs={"scenario": family},
         )

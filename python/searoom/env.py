@@ -230,7 +230,8 @@ class SearoomEnv(gym.Env):
 
     `gymnasium.make_vec(id, num_envs=N)` builds `searoom.vector.SearoomVectorEnv`: N
     environments stepped together in Rust (in parallel, GIL released), NEXT_STEP autoreset
-    by default. For stable-baselines3, `searoom.vector.make_sb3_vec_env(id, N, seed)` builds
+    by default (with a `render_mode`, a `SyncVectorEnv` of rendering environments instead).
+    For stable-baselines3, `searoom.vector.make_sb3_vec_env(id, N, seed)` builds
     the native `SearoomVecEnv`. Environment i of a batch reset with `seed` runs the episodes
     of this class reset with `seed + i` (and then without a seed). The environment also
     pickles (it rebuilds itself from its arguments), so `SubprocVecEnv` works too.

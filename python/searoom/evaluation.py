@@ -251,10 +251,9 @@ def run_episodes(
     shield = kwargs.get("shield", "hivo")
     seeds = np.asarray(case.seeds, dtype=np.int64)
     n = len(seeds)
-    # The native batch does not render: episodes with video run as a synchronous batch of
-    # single environments (the same episodes, step for step).
-    mode = "sync" if video else "vector_entry_point"
-    envs = gym.make_vec(case.env_id, num_envs=n, vectorization_mode=mode, **kwargs)
+    # With a render mode the entry point gives a synchronous batch of rendering environments
+    # (the native batch does not render): the same episodes, step for step.
+    envs = gym.make_vec(case.env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
     try:
         obs, _ = envs.reset(seed=[int(s) for s in seeds])
         states = envs.call("state")

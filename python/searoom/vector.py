@@ -38,7 +38,7 @@ from searoom.env import (
 )
 from searoom.exceptions import InvalidArgumentError
 
-__all__ = ["SearoomVecEnv", "SearoomVectorEnv", "make_sb3_vec_env"]
+__all__ = ["SearoomVecEnv", "SearoomVectorEnv", "make_sb3_vec_env", "make_vector_env"]
 
 # Arguments of SearoomEnv that configure the native environment (render_mode excepted).
 _ENV_DEFAULTS: dict[str, Any] = {
@@ -122,7 +122,9 @@ class SearoomVectorEnv(VectorEnv):
     N searoom environments stepped together in Rust: a Gymnasium `VectorEnv`.
 
     `SearoomVectorEnv(num_envs, scenario, **kwargs)` takes the arguments of `SearoomEnv`
-    (`shield`, `action_type`, `k_obstacles`, ... except `render_mode`, which must be None),
+    (`shield`, `action_type`, `k_obstacles`, ... except `render_mode`, which must be None:
+    `gymnasium.make_vec(id, num_envs=N, render_mode="rgb_array")` gives a `SyncVectorEnv` of
+    rendering environments instead),
     plus `autoreset_mode` (`AutoresetMode.NEXT_STEP`, the default, `SAME_STEP` or `DISABLED`)
     and `threads` (worker threads, 0 = one per core). `gymnasium.make_vec(id, num_envs=N)`
     builds it for a registered id.
@@ -453,6 +455,22 @@ if _VecEnv is not None:
 
         def __repr__(self) -> str:
             return f"SearoomVecEnv({self._kwargs.get('scenario')!r}, num_envs={self.num_envs})"
+
+
+def make_vector_env(
+    num_envs: int = 1, *, render_mode: str | None = None, **kwargs: Any
+) -> VectorEnv:
+    """The `vector_entry_point` of every registered id: the native `SearoomVectorEnv`, or,
+    when a `render_mode` is asked for (the native batch does not render), Gymnasium's
+    `SyncVectorEnv` of rendering `SearoomEnv`s stepped in turn (the same episodes, slower)."""
+    if render_mode is None:
+        return SearoomVectorEnv(num_envs, **kwargs)
+    kwargs.pop("max_episode_steps", None)  # the environment truncates itself
+    mode = kwargs.pop("autoreset_mode", AutoresetMode.NEXT_STEP)
+    return gym.vector.SyncVectorEnv(
+        [lambda: SearoomEnv(render_mode=render_mode, **kwargs) for _ in range(num_envs)],
+        autoreset_mode=mode,
+    )
 
 
 def _registered_kwargs(env_id: str) -> dict[str, Any] | None:
