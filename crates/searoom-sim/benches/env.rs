@@ -1,5 +1,6 @@
-//! `Env::step` (unshielded) on generated scenarios: the cost of the action mapping, the
-//! observation and the reward terms on top of `World::step`.
+//! `Env::step` on generated scenarios, unshielded (group `env_step`: the cost of the action
+//! mapping, the observation and the reward terms on top of `World::step`) and behind the
+//! default HIVO shield (group `env_step_hivo`: the cones and the selection on top).
 //!
 //! Episodes that end, and every run of 300 steps, start again from a clone of the reset
 //! environment outside the timing.
@@ -11,21 +12,25 @@ use std::time::{Duration, Instant};
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use searoom_sim::families::TargetBehaviour;
-use searoom_sim::{Action, Env, EnvConfig, FamilyParams, Unshielded, generate_by_name};
+use searoom_sim::{
+    Action, Env, EnvConfig, FamilyParams, Shield, ShieldConfig, Unshielded, VelocityFilter,
+    generate_by_name,
+};
 
-fn bench_env_step(c: &mut Criterion) {
-    let mut group = c.benchmark_group("env_step");
+const CASES: [(&str, usize, TargetBehaviour); 4] = [
+    ("multi_ship", 8, TargetBehaviour::ConstantVelocity),
+    ("multi_ship", 8, TargetBehaviour::Colreg),
+    ("multi_ship", 64, TargetBehaviour::ConstantVelocity),
+    ("harbour", 8, TargetBehaviour::ConstantVelocity),
+];
+
+fn bench_group<F: VelocityFilter + Clone>(c: &mut Criterion, group_name: &str, filter: F) {
+    let mut group = c.benchmark_group(group_name);
     group
         .sample_size(20)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    let cases = [
-        ("multi_ship", 8, TargetBehaviour::ConstantVelocity),
-        ("multi_ship", 8, TargetBehaviour::Colreg),
-        ("multi_ship", 64, TargetBehaviour::ConstantVelocity),
-        ("harbour", 8, TargetBehaviour::ConstantVelocity),
-    ];
-    for (family, n_ships, behaviour) in cases {
+    for (family, n_ships, behaviour) in CASES {
         let params = FamilyParams {
             n_ships,
             behaviour,
@@ -36,7 +41,7 @@ fn bench_env_step(c: &mut Criterion) {
             terminate_on_collision: false,
             ..EnvConfig::default()
         };
-        let mut start = Env::new(config, Unshielded).expect("valid config");
+        let mut start = Env::new(config, filter.clone()).expect("valid config");
         let mut obs = vec![0.0f32; start.observation_len()];
         start.reset(&sc, 1, &mut obs).expect("valid scenario");
         let name = format!("{family}_{behaviour:?}").to_lowercase();
@@ -62,6 +67,12 @@ fn bench_env_step(c: &mut Criterion) {
         });
     }
     group.finish();
+}
+
+fn bench_env_step(c: &mut Criterion) {
+    bench_group(c, "env_step", Unshielded);
+    let shield = Shield::new(ShieldConfig::default()).expect("default shield config");
+    bench_group(c, "env_step_hivo", shield);
 }
 
 criterion_group!(benches, bench_env_step);
