@@ -13,6 +13,17 @@
 //! zero), and RK4 reproduces the polynomial references to rounding, so the speed and heading
 //! targets are met at the end of the interval up to floating-point error. Each interval is
 //! re-planned from the actual state, so no error accumulates. The rudder moves instantly.
+//!
+//! Closed form: while no limit binds (surge rate within the acceleration limits, rudder within
+//! `rudder_max`, no stop that the sternway rule would hold), the plants are the references:
+//! speed linear in time, yaw rate piecewise linear, heading piecewise quadratic. [`execute`]
+//! then takes the end speed, heading and yaw rate from the plan and integrates the position,
+//! `u (cos psi, sin psi)`, by four-node Gauss-Legendre quadrature on pieces short enough for
+//! the heading's rate and curvature; this is more accurate than the RK4 sub-steps (1e-8 m of
+//! the converged solution per interval where RK4 is off by 1e-7, tests below) at a tenth of
+//! the sines. Otherwise, or for a plan not made from the state, it integrates with RK4. Both
+//! are deterministic, so the choice is too.
+//! //! state, it integrates with RK4.
 
 use crate::Vec2;
 use crate::angle::wrap_pi;
@@ -114,8 +125,125 @@ pub fn integrate<F: FnMut(f64) -> Controls>(
     unpack(&rk4(preset, pack(state), duration, n, drift, controls))
 }
 
-/// Runs a plan: the autopilot's feed-forward controls over both halves of the interval.
+/// Largest heading change from the yaw rate over one quadrature piece, `L |r|` (rad).
+const PIECE_TURN: f64 = 0.25;
+
+/// Largest heading change from the yaw acceleration over one quadrature piece, `L^2 |r'|`
+/// (rad): the four-node rule's error grows with its fourth power.
+const PIECE_BEND: f64 = 0.15;
+
+/// Most pieces per half interval before the closed form gives way to RK4.
+const MAX_PIECES: usize = 64;
+
+/// Relative slack on the limits within which a reference counts as not clamped: RK4's
+/// intermediate states differ from the reference by rounding only, so the clamp changes
+/// nothing there either.
+const LIMIT_TOL: f64 = 1e-9;
+
+/// Below this end speed (m/s) a decelerating plan may meet the sternway rule in RK4's last
+/// stages, so RK4 decides.
+const STOP_SPEED: f64 = 1e-6;
+
+/// Gauss-Legendre nodes on `[-1, 1]` and weights, four points (exact to degree 7).
+const GL_NODES: [f64; 4] = [
+    -0.861_136_311_594_052_6,
+    -0.339_981_043_584_856_3,
+    0.339_981_043_584_856_3,
+    0.861_136_311_594_052_6,
+];
+const GL_WEIGHTS: [f64; 4] = [
+    0.347_854_845_137_453_9,
+    0.652_145_154_862_546_1,
+    0.652_145_154_862_546_1,
+    0.347_854_845_137_453_9,
+];
+
+/// Runs a plan: the autopilot's feed-forward controls over both halves of the interval; in
+/// closed form when no limit binds ([`execute_closed_form`]), else by RK4 ([`execute_rk4`]).
 pub fn execute(
+    preset: &VesselPreset,
+    state: &VesselState,
+    plan: &Plan,
+    drift: Vec2,
+) -> VesselState {
+    execute_closed_form(preset, state, plan, drift)
+        .unwrap_or_else(|| execute_rk4(preset, state, plan, drift))
+}
+
+/// The plan's end state without sub-steps, or `None` when a limit of the plants could bind
+/// (or the plan does not start from `state`) and the references are not what the plants do.
+pub fn execute_closed_form(
+    preset: &VesselPreset,
+    state: &VesselState,
+    plan: &Plan,
+    drift: Vec2,
+) -> Option<VesselState> {
+    let [r0, r1, r2] = plan.yaw_rates;
+    let (u0, u_end) = (plan.speed0, plan.speed_target);
+    if u0 != state.speed || r0 != state.yaw_rate || !(plan.dt > 0.0) {
+        return None;
+    }
+    let accel = (u_end - u0) / plan.dt;
+    let slack = 1.0 + LIMIT_TOL;
+    if accel > preset.accel_max * slack
+        || accel < -preset.decel_max * slack
+        || (accel < 0.0 && u_end <= STOP_SPEED)
+    {
+        return None;
+    }
+    // The rudder is linear over each half: its ends bound it.
+    let h = 0.5 * plan.dt;
+    let rudder_max = preset.rudder_max * slack;
+    for (a, b) in [(r0, r1), (r1, r2)] {
+        let lead = preset.nomoto_t * (b - a) / h;
+        if ((lead + a) / preset.nomoto_k).abs() > rudder_max
+            || ((lead + b) / preset.nomoto_k).abs() > rudder_max
+        {
+            return None;
+        }
+    }
+    let mut position = state.position + drift * plan.dt;
+    let mut heading = state.heading;
+    for (half, (a, b)) in [(r0, r1), (r1, r2)].into_iter().enumerate() {
+        let t_half = half as f64 * h;
+        let yaw_accel = (b - a) / h;
+        let pieces = (h * a.abs().max(b.abs()) / PIECE_TURN)
+            .max(h * (yaw_accel.abs() / PIECE_BEND).sqrt())
+            .ceil()
+            .max(1.0);
+        if !(pieces <= MAX_PIECES as f64) {
+            return None;
+        }
+        let pieces = pieces as usize;
+        let len = h / pieces as f64;
+        if a == 0.0 && b == 0.0 {
+            // A straight half: the mean speed times its length.
+            let mean = u0 + accel * (t_half + 0.5 * h);
+            position += crate::angle::unit(heading) * (mean * h);
+            continue;
+        }
+        for k in 0..pieces {
+            let t0 = k as f64 * len;
+            for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
+                let tau = t0 + 0.5 * len * (1.0 + x);
+                let psi = heading + tau * (a + 0.5 * yaw_accel * tau);
+                let u = u0 + accel * (t_half + tau);
+                let (s, c) = psi.sin_cos();
+                position += Vec2::new(c, s) * (0.5 * len * w * u);
+            }
+        }
+        heading += 0.5 * h * (a + b);
+    }
+    Some(VesselState {
+        position,
+        heading: wrap_pi(heading),
+        speed: u_end.max(0.0),
+        yaw_rate: r2,
+    })
+}
+
+/// Runs a plan by RK4 sub-steps of at most `preset.substep`, whatever the limits.
+pub fn execute_rk4(
     preset: &VesselPreset,
     state: &VesselState,
     plan: &Plan,
@@ -229,6 +357,107 @@ mod tests {
             rudder: 10.0,
         });
         assert!((hard.yaw_rate - p.rudder_yaw_rate()).abs() < 1e-6);
+    }
+
+    /// Random plans from random states, as the VCS agreement tests draw them.
+    fn random_plans(
+        preset: &VesselPreset,
+        dt: (f64, f64),
+        seed: u64,
+        n: usize,
+    ) -> Vec<(VesselState, Plan, Vec2)> {
+        use rand::rngs::Xoshiro256PlusPlus;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let pi = std::f64::consts::PI;
+        (0..n)
+            .map(|_| {
+                let s = VesselState {
+                    position: Vec2::new(
+                        rng.random_range(-500.0..500.0),
+                        rng.random_range(-500.0..500.0),
+                    ),
+                    heading: rng.random_range(-pi..pi),
+                    speed: rng.random_range(0.0..1.05 * preset.speed_max),
+                    yaw_rate: rng.random_range(-1.0..=1.0) * preset.yaw_rate_max,
+                };
+                let dt = rng.random_range(dt.0..dt.1);
+                let reach = Reach::new(preset, &s, dt).unwrap();
+                // Some commands beyond the reachable set, clamped by the plan.
+                let cmd = Command {
+                    speed: rng.random_range(-0.5..1.2) * preset.speed_max,
+                    heading: s.heading + rng.random_range(-1.0..1.0),
+                };
+                let drift = Vec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+                (s, reach.plan(&cmd), drift)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn closed_form_agrees_with_rk4() {
+        // Against the RK4 sub-steps within RK4's own truncation error (1e-7 m), and within
+        // 1e-8 m of the converged solution (RK4 with sub-steps 16 times shorter); rounding in
+        // speed, heading and yaw rate.
+        for (preset, dt) in [
+            (VesselPreset::usv(), (0.5, 6.0)),
+            (VesselPreset::large_ship(), (2.0, 30.0)),
+        ] {
+            let mut fine = preset;
+            fine.substep /= 16.0;
+            let plans = random_plans(&preset, dt, 7, 4000);
+            let mut closed = 0;
+            for (s, plan, drift) in &plans {
+                let rk4 = execute_rk4(&preset, s, plan, *drift);
+                let Some(fast) = execute_closed_form(&preset, s, plan, *drift) else {
+                    assert_eq!(execute(&preset, s, plan, *drift), rk4);
+                    continue;
+                };
+                closed += 1;
+                let truth = execute_rk4(&fine, s, plan, *drift);
+                let err = (fast.position - truth.position).norm();
+                assert!(
+                    err <= 1e-8,
+                    "{err} m off the converged solution: {s:?}, {plan:?}"
+                );
+                let err = (fast.position - rk4.position).norm();
+                assert!(err <= 1e-7, "{err} m off RK4: {s:?}, {plan:?}");
+                assert!((fast.speed - rk4.speed).abs() <= 1e-9, "{s:?}, {plan:?}");
+                assert!(wrap_pi(fast.heading - rk4.heading).abs() <= 1e-9);
+                assert!((fast.yaw_rate - rk4.yaw_rate).abs() <= 1e-9);
+                assert_eq!(execute(&preset, s, plan, *drift), fast);
+            }
+            // Most plans take the closed form; the rest exercise the fallback.
+            assert!(closed > plans.len() / 2, "closed form for {closed} plans");
+            assert!(closed < plans.len(), "no fallback exercised");
+        }
+    }
+
+    #[test]
+    fn closed_form_declines_when_a_limit_binds() {
+        let p = VesselPreset::usv();
+        let s = VesselState::new(Vec2::zeros(), 0.0, 2.0);
+        let plan = |speed_target: f64, yaw_rates: [f64; 3]| Plan {
+            dt: 1.0,
+            speed0: 2.0,
+            speed_target,
+            heading_target: 0.0,
+            yaw_rates,
+        };
+        assert!(execute_closed_form(&p, &s, &plan(2.4, [0.0, 0.1, 0.0]), Vec2::zeros()).is_some());
+        // Faster than the acceleration limit.
+        assert!(execute_closed_form(&p, &s, &plan(3.0, [0.0; 3]), Vec2::zeros()).is_none());
+        // A rudder beyond its limit (a jump in yaw rate within half a second).
+        let r = p.rudder_yaw_rate();
+        assert!(execute_closed_form(&p, &s, &plan(2.0, [0.0, r, r]), Vec2::zeros()).is_none());
+        // Stopping: the sternway rule may act.
+        let stop = VesselState::new(Vec2::zeros(), 0.0, 0.5);
+        let mut to_rest = plan(0.0, [0.0; 3]);
+        to_rest.speed0 = 0.5;
+        assert!(execute_closed_form(&p, &stop, &to_rest, Vec2::zeros()).is_none());
+        // A plan made for another state.
+        let other = VesselState::new(Vec2::zeros(), 0.0, 2.1);
+        assert!(execute_closed_form(&p, &other, &plan(2.0, [0.0; 3]), Vec2::zeros()).is_none());
     }
 
     #[test]
