@@ -40,9 +40,9 @@ use crate::Vec2;
 use crate::angle::{unit, wrap_pi};
 use crate::colreg::{ColregConfig, Encounter, EncounterTracker, Pose, assess};
 use crate::disturbance::Disturbance;
-use crate::dynamics::advance;
+use crate::dynamics::execute;
 use crate::obstacles::{ObstacleConfig, Obstacles};
-use crate::reach;
+use crate::reach::Reach;
 use crate::scenario::{Bounds, Scenario, ScenarioError};
 use crate::sensor::{Contact, Kinematics, Sensor};
 use crate::spatial::HashGrid;
@@ -291,20 +291,25 @@ pub struct World {
     gaps: Vec<(usize, f64)>,
     grid: HashGrid,
     max_radius: f64,
+    /// Own ship's reachable set for the coming interval (`None` when its state is invalid),
+    /// shared by the VCS and the next step's dynamics.
+    own_reach: Option<Reach>,
 }
 
 /// Rounding-level agreement that counts as "already there" for [`advance_ship`].
 const STEADY_TOL: f64 = 1e-12;
 
-/// [`advance`], with a steady ship asked to hold (yaw rate, speed and heading already those of
-/// the command, to rounding) moved along the straight line the dynamics integrate, in closed
-/// form: the result agrees with `advance` to rounding and costs no integration.
+/// [`crate::advance`] (with `reach`, the ship's reachable set for `dt`, when known), with a
+/// steady ship asked to hold (yaw rate, speed and heading already those of the command, to
+/// rounding) moved along the straight line the dynamics integrate, in closed form: the result
+/// agrees with `advance` to rounding and costs no integration.
 fn advance_ship(
     preset: &VesselPreset,
     state: &VesselState,
     command: &Command,
     dt: f64,
     drift: Vec2,
+    reach: Option<&Reach>,
 ) -> VesselState {
     let steady = state.yaw_rate.abs() <= STEADY_TOL
         && (command.speed - state.speed).abs() <= STEADY_TOL * (1.0 + state.speed)
@@ -319,7 +324,14 @@ fn advance_ship(
         next.position += state.velocity_over_ground(drift) * dt;
         return next;
     }
-    advance(preset, state, command, dt, drift).unwrap_or(*state)
+    let reach = match reach {
+        Some(r) => *r,
+        None => match Reach::new(preset, state, dt) {
+            Ok(r) => r,
+            Err(_) => return *state,
+        },
+    };
+    execute(preset, state, &reach.plan(command), drift)
 }
 
 fn splitmix64(mut z: u64) -> u64 {
@@ -486,6 +498,7 @@ impl World {
             gaps: Vec::with_capacity(scenario.obstacles.len() + 1),
             grid: HashGrid::new(n, cell),
             max_radius,
+            own_reach: None,
         };
         world.refresh();
         world.evaluate(0.0);
@@ -522,6 +535,8 @@ impl World {
             self.positions.push(ship.state.position);
         }
         self.grid.rebuild(&self.positions);
+        let own = &self.ships[0];
+        self.own_reach = Reach::new(&own.preset, &own.state, self.dt).ok();
     }
 
     /// Advances one decision interval with own ship following `command` (speed through the
@@ -547,7 +562,14 @@ impl World {
         }
         let dt = self.dt;
         let own = &mut self.ships[0];
-        own.state = advance_ship(&own.preset, &own.state, &command, dt, own_drift);
+        own.state = advance_ship(
+            &own.preset,
+            &own.state,
+            &command,
+            dt,
+            own_drift,
+            self.own_reach.as_ref(),
+        );
         for (t, ship) in self.ships[1..].iter_mut().enumerate() {
             if self.traffic.is_anchored(t) {
                 continue;
@@ -558,6 +580,7 @@ impl World {
                 &self.commands[t],
                 dt,
                 target_drift,
+                None,
             );
         }
         self.disturbance.advance(dt);
@@ -780,8 +803,19 @@ impl World {
     /// Own ship's VCS for the coming interval, over ground: every velocity it admits is
     /// reached at the end of the interval by [`World::step_velocity`] (see [`crate::reach`]).
     pub fn own_vcs(&self) -> crate::Result<Vcs> {
-        let own = &self.ships[0];
-        reach::vcs(&own.preset, &own.state, self.dt, self.disturbance.drift())
+        self.own_reach()?.vcs(self.disturbance.drift())
+    }
+
+    /// Own ship's reachable set for the coming interval (see [`crate::reach`]).
+    pub fn own_reach(&self) -> crate::Result<Reach> {
+        match self.own_reach {
+            Some(r) => Ok(r),
+            // Invalid state: the same error as building it afresh.
+            None => {
+                let own = &self.ships[0];
+                Reach::new(&own.preset, &own.state, self.dt)
+            }
+        }
     }
 
     /// Own ship's velocity over ground when it holds heading `heading` at `speed` through the

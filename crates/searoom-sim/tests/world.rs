@@ -775,3 +775,28 @@ fn trafficgen_situations_build_worlds_that_step() {
     }
     assert!(n >= 6, "fixtures found: {n}");
 }
+
+#[test]
+fn own_vcs_is_that_of_the_present_state_after_every_step() {
+    // The reachable set is kept between steps; it must follow the state it was built from.
+    let mut sc = scenario(vec![], vec![]);
+    sc.disturbances.current = CurrentConfig {
+        velocity: [0.3, -0.2],
+        variation: CurrentVariation::OrnsteinUhlenbeck {
+            sigma: 0.05,
+            time_constant: 20.0,
+        },
+    };
+    let mut world = World::new(&sc, 5).unwrap();
+    for k in 0..40 {
+        let own = world.own().clone();
+        let fresh = searoom_sim::vcs(&own.preset, &own.state, world.dt(), world.drift()).unwrap();
+        assert_eq!(world.own_vcs().unwrap(), fresh, "step {k}");
+        let turn = if k % 7 < 3 { 0.6 } else { -0.4 };
+        let speed = 1.0 + (k % 5) as f64;
+        world.step(Command {
+            speed,
+            heading: own.state.heading + turn,
+        });
+    }
+}
