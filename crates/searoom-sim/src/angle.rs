@@ -11,15 +11,40 @@ use crate::Vec2;
 /// `a` wrapped into `[-pi, pi)`.
 #[inline]
 pub fn wrap_pi(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(TAU) - PI;
-    // rem_euclid may round up to TAU itself for tiny negative inputs.
-    if w >= PI { w - TAU } else { w }
+    // Within a turn of the range (every difference of two wrapped angles) one shift does it;
+    // the remainder is a slow software routine.
+    let w = if (-PI..PI).contains(&a) {
+        return a;
+    } else if (PI..3.0 * PI).contains(&a) {
+        a - TAU
+    } else if (-3.0 * PI..-PI).contains(&a) {
+        a + TAU
+    } else {
+        (a + PI).rem_euclid(TAU) - PI
+    };
+    // Rounding may land on an end of the range.
+    if w >= PI {
+        w - TAU
+    } else if w < -PI {
+        w + TAU
+    } else {
+        w
+    }
 }
 
 /// `a` wrapped into `[0, 2 pi)`.
 #[inline]
 pub fn wrap_two_pi(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
+    let w = if (0.0..TAU).contains(&a) {
+        return a;
+    } else if (-TAU..0.0).contains(&a) {
+        a + TAU
+    } else if (TAU..2.0 * TAU).contains(&a) {
+        a - TAU
+    } else {
+        a.rem_euclid(TAU)
+    };
+    // rem_euclid or the shift may round up to TAU itself for tiny negative inputs.
     if w >= TAU { 0.0 } else { w }
 }
 
@@ -95,6 +120,15 @@ mod tests {
             let u = wrap_two_pi(a);
             assert!((0.0..TAU).contains(&u), "{a} -> {u}");
         }
+        // The shifts agree with the remainder to rounding, and an angle in range is kept.
+        for k in -3000..3000 {
+            let a = k as f64 * 0.00317 * PI + 1e-3;
+            let slow = (a + PI).rem_euclid(TAU) - PI;
+            assert!((wrap_pi(a) - slow).abs() < 1e-12 || (wrap_pi(a) - slow).abs() > 6.28);
+            assert!(close(wrap_two_pi(a), a.rem_euclid(TAU)) || wrap_two_pi(a) < 1e-12);
+        }
+        assert_eq!(wrap_pi(1.25), 1.25);
+        assert_eq!(wrap_two_pi(4.5), 4.5);
         assert_eq!(wrap_two_pi(-1e-300), 0.0);
         assert!(wrap_two_pi(-1e-17) < TAU);
         assert_eq!(wrap_pi(PI), -PI);
