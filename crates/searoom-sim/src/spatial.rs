@@ -6,6 +6,8 @@
 //! visits the cells overlapping the square around its disc and, in each cell's bucket, keeps only
 //! the points whose own cell is that cell, so a point is reported at most once even when two
 //! cells share a bucket. Queries report candidates; callers apply their exact distance test.
+//! Up to [`LINEAR_MAX`] points are not hashed at all: every query reports all of them, which
+//! costs less than hashing and visiting cells.
 
 use crate::Vec2;
 
@@ -24,6 +26,9 @@ pub struct HashGrid {
     cells: Vec<(i32, i32)>,
     cursor: Vec<u32>,
 }
+
+/// Point counts up to which queries scan every point instead of hashing.
+pub const LINEAR_MAX: usize = 16;
 
 #[inline]
 fn cell_coord(x: f64, inv: f64) -> i32 {
@@ -87,6 +92,9 @@ impl HashGrid {
             "more points than the grid's capacity"
         );
         self.len = points.len();
+        if self.len <= LINEAR_MAX {
+            return;
+        }
         self.starts.fill(0);
         for (i, p) in points.iter().enumerate() {
             let c = (
@@ -110,7 +118,8 @@ impl HashGrid {
     /// Calls `f` once for every indexed point that may lie within `radius` of `center`: every
     /// point whose cell meets the square `center +- radius` (a superset of the disc).
     pub fn for_each_candidate(&self, center: Vec2, radius: f64, mut f: impl FnMut(usize)) {
-        if self.len == 0 {
+        if self.len <= LINEAR_MAX {
+            (0..self.len).for_each(f);
             return;
         }
         let r = radius.max(0.0);
