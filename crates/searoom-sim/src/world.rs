@@ -294,6 +294,9 @@ pub struct World {
     /// Own ship's reachable set for the coming interval (`None` when its state is invalid),
     /// shared by the VCS and the next step's dynamics.
     own_reach: Option<Reach>,
+    /// Per ship: heading and speed of the last refresh and the velocity through the water
+    /// they give, reused while a ship holds both (most targets, most steps).
+    water: Vec<(f64, f64, Vec2)>,
 }
 
 /// Rounding-level agreement that counts as "already there" for [`advance_ship`].
@@ -499,6 +502,7 @@ impl World {
             grid: HashGrid::new(n, cell),
             max_radius,
             own_reach: None,
+            water: vec![(f64::NAN, f64::NAN, Vec2::zeros()); n],
         };
         world.refresh();
         world.evaluate(0.0);
@@ -519,13 +523,17 @@ impl World {
         let target_drift = self.target_drift();
         self.views.clear();
         self.positions.clear();
-        for (i, ship) in self.ships.iter_mut().enumerate() {
+        for (i, (ship, water)) in self.ships.iter_mut().zip(&mut self.water).enumerate() {
+            let s = &ship.state;
+            if water.0 != s.heading || water.1 != s.speed {
+                *water = (s.heading, s.speed, s.velocity_through_water());
+            }
             ship.velocity = if i == 0 {
-                ship.state.velocity_over_ground(own_drift)
+                water.2 + own_drift
             } else if self.traffic.is_anchored(i - 1) {
                 Vec2::zeros()
             } else {
-                ship.state.velocity_over_ground(target_drift)
+                water.2 + target_drift
             };
             self.views.push(ShipView {
                 state: ship.state,
