@@ -27,7 +27,7 @@ use crate::error::{Result, invalid};
 use crate::vessel::{Command, VesselPreset, VesselState};
 
 /// Number of linear constraints `a r1 + b r2 <= c` on the yaw-rate nodes.
-const N_CON: usize = 12;
+const N_CON: usize = 8;
 
 /// Feasibility slack of the polygon vertices, relative to the rate limits.
 const VERTEX_TOL: f64 = 1e-12;
@@ -67,20 +67,25 @@ impl Reach {
         let c_d = preset.rudder_yaw_rate().max(r0.abs());
         let h = 0.5 * dt;
         let k = preset.nomoto_t / h;
-        // Each |a r1 + b r2 + d| <= bound as two half-planes.
-        let exprs = [
-            (1.0, 0.0, 0.0, c_r),
-            (0.0, 1.0, 0.0, c_r),
-            (k, 0.0, (1.0 - k) * r0, c_d), // rudder at the start of the first half
-            (k + 1.0, 0.0, -k * r0, c_d),  // ... and at its end
-            (1.0 - k, k, 0.0, c_d),        // rudder at the start of the second half
-            (-k, k + 1.0, 0.0, c_d),       // ... and at its end
+        // The rate limit and the first half's rudder bound r1 alone: an interval.
+        let r1_hi = c_r
+            .min((c_d - (1.0 - k) * r0) / k)
+            .min((c_d + k * r0) / (k + 1.0));
+        let r1_lo = (-c_r)
+            .max((-c_d - (1.0 - k) * r0) / k)
+            .max((k * r0 - c_d) / (k + 1.0));
+        // Half-planes a r1 + b r2 <= c: that interval, the rate limit on r2, and the second
+        // half's rudder at its start and end (|a r1 + b r2| <= c_d as two each).
+        let con: [[f64; 3]; N_CON] = [
+            [1.0, 0.0, r1_hi],
+            [-1.0, 0.0, -r1_lo],
+            [0.0, 1.0, c_r],
+            [0.0, -1.0, c_r],
+            [1.0 - k, k, c_d],
+            [k - 1.0, -k, c_d],
+            [-k, k + 1.0, c_d],
+            [k, -k - 1.0, c_d],
         ];
-        let mut con = [[0.0; 3]; N_CON];
-        for (i, &(a, b, d, bound)) in exprs.iter().enumerate() {
-            con[2 * i] = [a, b, bound - d];
-            con[2 * i + 1] = [-a, -b, bound + d];
-        }
         let delta = |r1: f64, r2: f64| 0.5 * h * (r0 + 2.0 * r1 + r2);
         // Holding the present rate is always admissible.
         let (mut delta_lo, mut delta_hi) = (delta(r0, r0), delta(r0, r0));
