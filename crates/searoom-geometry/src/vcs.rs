@@ -39,6 +39,8 @@ pub struct Vcs {
     speed_hi: f64,
     left: Vec2,
     right: Vec2,
+    /// `cos(half_width)`.
+    cos_half: f64,
     /// A disc containing the sector (centre, radius), for pruning in the selection.
     bound: (Vec2, f64),
 }
@@ -63,14 +65,17 @@ impl Vcs {
                 reason: "speed_lo must not exceed speed_hi",
             });
         }
-        let dir = Vec2::new(heading.cos(), heading.sin());
-        let left = Vec2::new((heading + half_width).cos(), (heading + half_width).sin());
-        let right = Vec2::new((heading - half_width).cos(), (heading - half_width).sin());
+        // The edges are the axis turned by +- half_width: two sines for three directions.
+        let (sh, ch) = heading.sin_cos();
+        let (sw, cw) = half_width.sin_cos();
+        let dir = Vec2::new(ch, sh);
+        let left = Vec2::new(ch * cw - sh * sw, sh * cw + ch * sw);
+        let right = Vec2::new(ch * cw + sh * sw, sh * cw - ch * sw);
         let bound = if half_width >= PI / 2.0 {
             (center, speed_hi)
         } else {
             // On the axis, distance to the sector's points peaks at a corner or an arc's middle.
-            let m = center + dir * (0.5 * (speed_lo * half_width.cos() + speed_hi));
+            let m = center + dir * (0.5 * (speed_lo * cw + speed_hi));
             let rho = [
                 center + left * speed_hi,
                 center + left * speed_lo,
@@ -91,6 +96,7 @@ impl Vcs {
             speed_hi,
             left,
             right,
+            cos_half: cw,
             bound,
         })
     }
@@ -268,7 +274,7 @@ impl Vcs {
             n += 1;
         };
         let full = self.is_full_circle();
-        let cos_half = if full { -2.0 } else { self.half_width.cos() };
+        let cos_half = if full { -2.0 } else { self.cos_half };
         let corner = |s: f64, e: Vec2| self.center + e * s;
         for s in [self.speed_hi, self.speed_lo] {
             if s > 0.0 {

@@ -163,7 +163,17 @@ pub struct Pose {
 }
 
 fn wrap360(a: f64) -> f64 {
-    let w = a.rem_euclid(360.0);
+    // One shift within a turn of the range (the same result as the remainder, which is a slow
+    // software routine).
+    let w = if (0.0..360.0).contains(&a) {
+        return a;
+    } else if (-360.0..0.0).contains(&a) {
+        a + 360.0
+    } else if (360.0..720.0).contains(&a) {
+        a - 360.0
+    } else {
+        a.rem_euclid(360.0)
+    };
     if w >= 360.0 { 0.0 } else { w }
 }
 
