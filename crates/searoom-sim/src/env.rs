@@ -24,7 +24,6 @@
 //!
 //! Nothing allocates in [`Env::step`]; [`Env::reset`] builds the world and sizes the buffers.
 
-use std::f64::consts::FRAC_PI_2;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -815,8 +814,8 @@ impl<F: VelocityFilter> Env<F> {
     fn update_sides(&mut self) {
         let Some(world) = &self.world else { return };
         let p = world.own().state.position;
-        for (side, t) in self.memory.side.iter_mut().zip(world.targets()) {
-            let u = unit(t.state.heading);
+        for (i, (side, t)) in self.memory.side.iter_mut().zip(world.targets()).enumerate() {
+            let u = world.heading_unit(i + 1);
             let d = p - t.state.position;
             *side = u.x * d.y - u.y * d.x;
         }
@@ -1032,8 +1031,8 @@ impl<F: VelocityFilter> Env<F> {
         } else {
             0.0
         };
-        let fwd = unit(own.state.heading);
-        let port = unit(own.state.heading + FRAC_PI_2);
+        let fwd = world.heading_unit(0);
+        let port = Vec2::new(-fwd.y, fwd.x);
         write_own(
             &mut out[..OWN_FEATURES],
             &OwnFeatures {

@@ -492,7 +492,11 @@ impl Shield {
             rules_relaxed: out.rules_relaxed,
             stand_on_held,
             min_ttc_before,
-            min_ttc_after: self.hull_min_ttc(executed, own, contacts, statics),
+            min_ttc_after: if executed == commanded {
+                min_ttc_before
+            } else {
+                self.hull_min_ttc(executed, own, contacts, statics)
+            },
             cones: self.obstacles.len(),
             rules: self.rules.len(),
         })

@@ -294,9 +294,42 @@ pub struct World {
     /// Own ship's reachable set for the coming interval (`None` when its state is invalid),
     /// shared by the VCS and the next step's dynamics.
     own_reach: Option<Reach>,
-    /// Per ship: heading and speed of the last refresh and the velocity through the water
-    /// they give, reused while a ship holds both (most targets, most steps).
-    water: Vec<(f64, f64, Vec2)>,
+    /// Per ship: the heading's unit vector and the velocity through the water, reused while a
+    /// ship holds heading and speed (most targets, most steps).
+    water: Vec<Water>,
+}
+
+/// A ship's heading and speed at the last refresh, with what they give.
+#[derive(Debug, Clone, Copy)]
+struct Water {
+    heading: f64,
+    speed: f64,
+    /// `unit(heading)`.
+    unit: Vec2,
+    /// `unit(heading) * speed`.
+    velocity: Vec2,
+}
+
+impl Water {
+    const UNSET: Self = Self {
+        heading: f64::NAN,
+        speed: f64::NAN,
+        unit: Vec2::new(f64::NAN, f64::NAN),
+        velocity: Vec2::new(f64::NAN, f64::NAN),
+    };
+
+    fn update(&mut self, s: &VesselState) {
+        if self.heading != s.heading {
+            self.heading = s.heading;
+            self.unit = unit(s.heading);
+            self.speed = f64::NAN;
+        }
+        if self.speed != s.speed {
+            self.speed = s.speed;
+            // As `VesselState::velocity_through_water`.
+            self.velocity = self.unit * s.speed;
+        }
+    }
 }
 
 /// Rounding-level agreement that counts as "already there" for [`advance_ship`].
@@ -502,7 +535,7 @@ impl World {
             grid: HashGrid::new(n, cell),
             max_radius,
             own_reach: None,
-            water: vec![(f64::NAN, f64::NAN, Vec2::zeros()); n],
+            water: vec![Water::UNSET; n],
         };
         world.refresh();
         world.evaluate(0.0);
@@ -524,16 +557,13 @@ impl World {
         self.views.clear();
         self.positions.clear();
         for (i, (ship, water)) in self.ships.iter_mut().zip(&mut self.water).enumerate() {
-            let s = &ship.state;
-            if water.0 != s.heading || water.1 != s.speed {
-                *water = (s.heading, s.speed, s.velocity_through_water());
-            }
+            water.update(&ship.state);
             ship.velocity = if i == 0 {
-                water.2 + own_drift
+                water.velocity + own_drift
             } else if self.traffic.is_anchored(i - 1) {
                 Vec2::zeros()
             } else {
-                water.2 + target_drift
+                water.velocity + target_drift
             };
             self.views.push(ShipView {
                 state: ship.state,
@@ -824,6 +854,12 @@ impl World {
                 Reach::new(&own.preset, &own.state, self.dt)
             }
         }
+    }
+
+    /// `unit(heading)` of ship `ship` (own ship 0, then the targets), kept from the last state
+    /// change.
+    pub fn heading_unit(&self, ship: usize) -> Vec2 {
+        self.water[ship].unit
     }
 
     /// Own ship's velocity over ground when it holds heading `heading` at `speed` through the
