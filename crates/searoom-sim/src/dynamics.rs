@@ -158,6 +158,37 @@ const GL_WEIGHTS: [f64; 4] = [
     0.347_854_845_137_453_9,
 ];
 
+/// `(sin x, cos x)` for `|x| <= 0.5` by the Taylor series to `x^15` and `x^16` (the next
+/// terms are below 1e-19).
+#[inline]
+fn sin_cos_small(x: f64) -> (f64, f64) {
+    // Horner on the nested forms sin x = x (1 - x^2/(2 3) (1 - x^2/(4 5) (...))) and
+    // cos x = 1 - x^2/(1 2) (1 - x^2/(3 4) (...)).
+    const SIN: [f64; 7] = [
+        1.0 / 6.0,
+        1.0 / 20.0,
+        1.0 / 42.0,
+        1.0 / 72.0,
+        1.0 / 110.0,
+        1.0 / 156.0,
+        1.0 / 210.0,
+    ];
+    const COS: [f64; 8] = [
+        1.0 / 2.0,
+        1.0 / 12.0,
+        1.0 / 30.0,
+        1.0 / 56.0,
+        1.0 / 90.0,
+        1.0 / 132.0,
+        1.0 / 182.0,
+        1.0 / 240.0,
+    ];
+    let x2 = x * x;
+    let s = SIN.iter().rev().fold(1.0, |acc, k| 1.0 - x2 * k * acc);
+    let c = COS.iter().rev().fold(1.0, |acc, k| 1.0 - x2 * k * acc);
+    (x * s, c)
+}
+
 /// Runs a plan: the autopilot's feed-forward controls over both halves of the interval; in
 /// closed form when no limit binds ([`execute_closed_form`]), else by RK4 ([`execute_rk4`]).
 pub fn execute(
@@ -224,12 +255,18 @@ pub fn execute_closed_form(
         }
         for k in 0..pieces {
             let t0 = k as f64 * len;
+            // The heading at the nodes is the piece's start turned by less than half a radian
+            // (PIECE_TURN + PIECE_BEND / 2): one sine per piece, series for the turns.
+            let psi0 = heading + t0 * (a + 0.5 * yaw_accel * t0);
+            let r_start = a + yaw_accel * t0;
+            let (s0, c0) = psi0.sin_cos();
             for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
-                let tau = t0 + 0.5 * len * (1.0 + x);
-                let psi = heading + tau * (a + 0.5 * yaw_accel * tau);
-                let u = u0 + accel * (t_half + tau);
-                let (s, c) = psi.sin_cos();
-                position += Vec2::new(c, s) * (0.5 * len * w * u);
+                let tau = 0.5 * len * (1.0 + x);
+                let turn = tau * (r_start + 0.5 * yaw_accel * tau);
+                let u = u0 + accel * (t_half + t0 + tau);
+                let (st, ct) = sin_cos_small(turn);
+                let dir = Vec2::new(c0 * ct - s0 * st, s0 * ct + c0 * st);
+                position += dir * (0.5 * len * w * u);
             }
         }
         heading += 0.5 * h * (a + b);
@@ -430,6 +467,18 @@ mod tests {
             // Most plans take the closed form; the rest exercise the fallback.
             assert!(closed > plans.len() / 2, "closed form for {closed} plans");
             assert!(closed < plans.len(), "no fallback exercised");
+        }
+    }
+
+    #[test]
+    fn small_angle_series_matches_the_library() {
+        for k in -500..=500 {
+            let x = k as f64 * 1e-3;
+            let (s, c) = sin_cos_small(x);
+            assert!(
+                (s - x.sin()).abs() <= 2e-16 && (c - x.cos()).abs() <= 2e-16,
+                "{x}"
+            );
         }
     }
 
