@@ -472,8 +472,13 @@ impl Hivo {
     /// moving at `v_r`.
     pub fn new(p: Vec2, v_r: Vec2, v_o: Vec2, r: f64, horizon: f64) -> Result<Self> {
         let vo = Cone::vo(p, v_o, r, horizon)?;
-        let ivo = Cone::ivo(p, v_r, v_o, r, horizon)?;
-        let n = p.norm();
+        // The IVO has the VO's shape (it depends on p and r only) at another apex and scale.
+        let ivo = Cone {
+            apex: 0.5 * (finite_vec("v_r", v_r)? + v_o),
+            scale: 2.0,
+            ..vo
+        };
+        let n = vo.dist;
         let p_hat = if n > 0.0 { p / n } else { Vec2::zeros() };
         let s = det(p_hat, v_r - v_o);
         let side = if s > 0.0 {

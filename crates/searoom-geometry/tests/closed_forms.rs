@@ -800,3 +800,30 @@ fn scratch_stops_growing_after_warm_up() {
         assert_eq!(scratch.capacity(), warm);
     }
 }
+
+#[test]
+fn hivo_halves_are_the_vo_and_the_ivo() {
+    // Hivo::new shares the shape between its cones; each must equal the cone built alone.
+    let mut k = 0u32;
+    for &(px, py) in &[
+        (100.0, 0.0),
+        (-30.0, 40.0),
+        (3.0, 4.0),
+        (0.5, 0.2),
+        (0.0, 0.0),
+    ] {
+        for &r in &[0.0, 1.0, 5.0, 60.0] {
+            for &horizon in &[0.0, 10.0, f64::INFINITY] {
+                k += 1;
+                let p = Vec2::new(px, py);
+                let v_r = Vec2::new(1.0 + 0.1 * k as f64, -2.0);
+                let v_o = Vec2::new(-0.5, 0.25 * k as f64);
+                let h = Hivo::new(p, v_r, v_o, r, horizon).unwrap();
+                assert_eq!(h.vo, Cone::vo(p, v_o, r, horizon).unwrap());
+                assert_eq!(h.ivo, Cone::ivo(p, v_r, v_o, r, horizon).unwrap());
+            }
+        }
+    }
+    let bad = Vec2::new(f64::NAN, 0.0);
+    assert!(Hivo::new(Vec2::new(5.0, 0.0), bad, Vec2::zeros(), 1.0, 10.0).is_err());
+}
