@@ -1,5 +1,5 @@
-//! Vessel dynamics: the plants, the feed-forward autopilot and the RK4 integration of one
-//! decision interval.
+//! Vessel dynamics: the plants, the feed-forward autopilot and the integration of one decision
+//! interval (closed form or RK4).
 //!
 //! Plants (no sway; drift is added over ground and held constant over the interval):
 //! - surge: `u' = clamp((u_c - u) / T_u, -decel_max, accel_max)`, with `u_c` the surge setpoint
@@ -20,10 +20,9 @@
 //! then takes the end speed, heading and yaw rate from the plan and integrates the position,
 //! `u (cos psi, sin psi)`, by four-node Gauss-Legendre quadrature on pieces short enough for
 //! the heading's rate and curvature; this is more accurate than the RK4 sub-steps (1e-8 m of
-//! the converged solution per interval where RK4 is off by 1e-7, tests below) at a tenth of
-//! the sines. Otherwise, or for a plan not made from the state, it integrates with RK4. Both
-//! are deterministic, so the choice is too.
-//! //! state, it integrates with RK4.
+//! the converged solution per interval where RK4 is off by 1e-7, tests below) with one sine
+//! per piece instead of four per RK4 sub-step. Otherwise, or for a plan not made from the
+//! state, it integrates with RK4. Both are deterministic, so the choice is too.
 
 use crate::Vec2;
 use crate::angle::wrap_pi;

@@ -8,7 +8,7 @@
 //! |---|---|
 //! | [`angle`] | wrapping and the one ENU <-> compass / relative-bearing conversion |
 //! | [`vessel`] | presets (size, manoeuvring parameters, collision radius), state, command |
-//! | [`dynamics`] | surge and Nomoto yaw plants, the feed-forward autopilot, RK4 sub-stepping |
+//! | [`dynamics`] | surge and Nomoto yaw plants, the feed-forward autopilot, closed-form execution with RK4 sub-steps as the fallback |
 //! | [`disturbance`] | current (constant, sinusoid, Ornstein-Uhlenbeck), wind leeway, gusts |
 //! | [`sensor`] | what own ship perceives of other ships: noise, range, dropout |
 //! | [`colreg`] | encounter classification (Rules 13-17), risk gating and role hysteresis |
