@@ -938,8 +938,12 @@ impl<F: VelocityFilter> Env<F> {
 
     /// Refreshes the VCS, the filter's inputs and writes the observation.
     fn observe(&mut self, out: &mut [f32]) -> Result<(), EnvError> {
+        let vcs = self
+            .world
+            .as_mut()
+            .ok_or(EnvError::NotReset)?
+            .own_vcs_kept()?;
         let world = self.world.as_ref().ok_or(EnvError::NotReset)?;
-        let vcs = world.own_vcs()?;
         let own = world.own();
         let (own_p, own_v) = (own.state.position, own.velocity);
         let range = self.range;

@@ -291,8 +291,8 @@ pub struct World {
     gaps: Vec<(usize, f64)>,
     grid: HashGrid,
     max_radius: f64,
-    /// Own ship's reachable set for the coming interval (`None` when its state is invalid),
-    /// shared by the VCS and the next step's dynamics.
+    /// Own ship's reachable set for the coming interval once [`World::own_vcs_kept`] has built
+    /// it, for the next step's dynamics.
     own_reach: Option<Reach>,
     /// Per ship: the heading's unit vector and the velocity through the water, reused while a
     /// ship holds heading and speed (most targets, most steps).
@@ -573,8 +573,7 @@ impl World {
             self.positions.push(ship.state.position);
         }
         self.grid.rebuild(&self.positions);
-        let own = &self.ships[0];
-        self.own_reach = Reach::new(&own.preset, &own.state, self.dt).ok();
+        self.own_reach = None;
     }
 
     /// Advances one decision interval with own ship following `command` (speed through the
@@ -848,10 +847,24 @@ impl World {
     pub fn own_reach(&self) -> crate::Result<Reach> {
         match self.own_reach {
             Some(r) => Ok(r),
-            // Invalid state: the same error as building it afresh.
             None => {
                 let own = &self.ships[0];
                 Reach::new(&own.preset, &own.state, self.dt)
+            }
+        }
+    }
+
+    /// [`World::own_vcs`], keeping the reachable set it comes from for the next step's
+    /// dynamics (which then need not build it again).
+    pub fn own_vcs_kept(&mut self) -> crate::Result<Vcs> {
+        let drift = self.disturbance.drift();
+        match &self.own_reach {
+            Some(r) => r.vcs(drift),
+            None => {
+                let own = &self.ships[0];
+                self.own_reach
+                    .insert(Reach::new(&own.preset, &own.state, self.dt)?)
+                    .vcs(drift)
             }
         }
     }

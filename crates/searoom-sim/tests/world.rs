@@ -791,12 +791,19 @@ fn own_vcs_is_that_of_the_present_state_after_every_step() {
     for k in 0..40 {
         let own = world.own().clone();
         let fresh = searoom_sim::vcs(&own.preset, &own.state, world.dt(), world.drift()).unwrap();
+        let mut plain = world.clone();
+        assert_eq!(world.own_vcs().unwrap(), fresh, "step {k}");
+        assert_eq!(world.own_vcs_kept().unwrap(), fresh, "step {k}");
         assert_eq!(world.own_vcs().unwrap(), fresh, "step {k}");
         let turn = if k % 7 < 3 { 0.6 } else { -0.4 };
         let speed = 1.0 + (k % 5) as f64;
-        world.step(Command {
+        let command = Command {
             speed,
             heading: own.state.heading + turn,
-        });
+        };
+        // The kept reachable set drives the same dynamics as one built afresh.
+        world.step(command);
+        plain.step(command);
+        assert_eq!(world.own().state, plain.own().state, "step {k}");
     }
 }
