@@ -124,7 +124,9 @@ mod tests {
         for k in -3000..3000 {
             let a = k as f64 * 0.00317 * PI + 1e-3;
             let slow = (a + PI).rem_euclid(TAU) - PI;
-            assert!((wrap_pi(a) - slow).abs() < 1e-12 || (wrap_pi(a) - slow).abs() > 6.28);
+            // At the ends of the range the two may round to opposite ends.
+            let d = (wrap_pi(a) - slow).abs();
+            assert!(d < 1e-12 || (d - TAU).abs() < 1e-12, "{a}");
             assert!(close(wrap_two_pi(a), a.rem_euclid(TAU)) || wrap_two_pi(a) < 1e-12);
         }
         assert_eq!(wrap_pi(1.25), 1.25);

@@ -210,7 +210,7 @@ pub fn execute_closed_form(
 ) -> Option<VesselState> {
     let [r0, r1, r2] = plan.yaw_rates;
     let (u0, u_end) = (plan.speed0, plan.speed_target);
-    if u0 != state.speed || r0 != state.yaw_rate || !(plan.dt > 0.0) {
+    if u0 != state.speed || r0 != state.yaw_rate || plan.dt.is_nan() || plan.dt <= 0.0 {
         return None;
     }
     let accel = (u_end - u0) / plan.dt;
@@ -241,7 +241,7 @@ pub fn execute_closed_form(
             .max(h * (yaw_accel.abs() / PIECE_BEND).sqrt())
             .ceil()
             .max(1.0);
-        if !(pieces <= MAX_PIECES as f64) {
+        if pieces.is_nan() || pieces > MAX_PIECES as f64 {
             return None;
         }
         let pieces = pieces as usize;
