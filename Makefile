@@ -11,7 +11,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 # One interpreter for every cargo invocation, so pyo3 is not rebuilt between them.
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test build deps rust-check py-check bench bench-env bench-render fmt clean
+.PHONY: all demo test build deps rust-check py-check bench bench-env bench-render bench-vector fmt clean
 
 all: test
 
@@ -47,6 +47,9 @@ bench: build
 
 bench-env: build
 	$(PY) -m searoom.bench_env --steps 50000
+
+bench-vector: build
+	$(PY) -m searoom.bench_vector --seconds 1
 
 bench-render: build
 	taskset -c 1 $(PY) -m searoom.bench_render --frames 2000

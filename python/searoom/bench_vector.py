@@ -145,22 +145,22 @@ def memory_check(total: int = 10_000_000, n: int = 256) -> None:
     venv = SearoomVectorEnv(n, "multi_ship", shield="hivo", n_ships=8)
     venv.reset(seed=0)
     pool = action_pool(n)
-    done = 0
-    marks = {100_000: 0.0, total: 0.0}
+    marks = [100_000, 1_000_000, 2_000_000, 5_000_000, total]
+    rss: dict[int, float] = {}
+    done, k = 0, 0
     start = time.perf_counter()
-    k = 0
     while done < total:
         venv.step(pool[k % 16])
         k += 1
         done += n
         for mark in marks:
-            if marks[mark] == 0.0 and done >= mark:
-                marks[mark] = resident_mib()
+            if mark not in rss and done >= mark:
+                rss[mark] = resident_mib()
     elapsed = time.perf_counter() - start
+    series = ", ".join(f"{m / 1e6:g}M: {v:.1f}" for m, v in rss.items())
     print(
-        f"resident memory: {marks[100_000]:.1f} MiB after 100k env-steps, "
-        f"{marks[total]:.1f} MiB after {total / 1e6:g}M "
-        f"(N = {n}, 8 ships, HIVO; {done / elapsed:,.0f} env-steps/s over the run)"
+        f"resident memory (MiB) after env-steps {series} "
+        f"(N = {n}, 8 ships, HIVO, NEXT_STEP autoresets; {done / elapsed:,.0f} env-steps/s)"
     )
 
 
