@@ -110,6 +110,7 @@ def test_serial_and_parallel_batches_agree_bit_for_bit():
     for threads in (1, 2):
         envs = SearoomVectorEnv(96, "mixed", threads=threads)
         obs = [envs.reset(seed=3)[0]]
+        assert envs._native.parallel == (threads > 1)
         for a in actions_for(envs.action_space, 60, 1):
             obs.append(envs.step(a)[0])
         runs.append(np.stack(obs))

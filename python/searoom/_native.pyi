@@ -347,6 +347,9 @@ class Batch:
     @property
     def threads(self) -> int:
         """Worker threads used above the work threshold."""
+    @property
+    def parallel(self) -> bool:
+        """Whether steps run on the pool."""
     def sensing_range(self, index: int) -> float:
         """The sensing range of environment `index`'s episode (m)."""
     def _inject_panic(self, index: int) -> None:

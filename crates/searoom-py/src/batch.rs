@@ -294,6 +294,12 @@ impl PyBatch {
         self.batch.threads()
     }
 
+    /// Whether steps run on the pool (the work threshold is met with two threads or more).
+    #[getter]
+    fn parallel(&self) -> bool {
+        self.batch.parallel()
+    }
+
     /// The sensing range of environment `index`'s episode (m).
     fn sensing_range(&self, index: usize) -> Result<f64> {
         guard(|| {

@@ -93,9 +93,11 @@ fn argument(field: &'static str, reason: impl Into<String>) -> BatchError {
 /// Largest batch; beyond it a single process should not hold the worlds.
 pub const MAX_ENVS: usize = 1 << 16;
 
-/// Batches with less work than this (environments times ships and obstacles, a proxy for
-/// microseconds) step serially.
-const PARALLEL_WORK: usize = 256;
+/// Batches with less work than this (environments times ships and obstacles, about a
+/// quarter of a microsecond each) step serially. Measured on 2 cores with 8 ships and HIVO:
+/// two threads lose to one at 64 environments (about 0.9 times) and win from 256 on (1.5-2
+/// times), so the pool starts at about 110 such environments.
+const PARALLEL_WORK: usize = 1024;
 
 #[derive(Debug, Clone)]
 struct Slot {
@@ -216,6 +218,12 @@ impl Batch {
     /// Worker threads used above the work threshold.
     pub fn threads(&self) -> usize {
         self.threads
+    }
+
+    /// Whether steps run on the pool (the work threshold is met and there are two threads or
+    /// more); the work estimate is the largest world met since the batch was built.
+    pub fn parallel(&self) -> bool {
+        self.slots.len() * self.work_per_env >= PARALLEL_WORK && self.threads > 1
     }
 
     /// Environment `index`.
@@ -376,8 +384,7 @@ impl Batch {
         }
         // Cleared by a step that returns: a panic inside leaves the flag set.
         self.poisoned = true;
-        let work = n * self.work_per_env;
-        let chunk = if work >= PARALLEL_WORK && self.threads > 1 {
+        let chunk = if self.parallel() {
             // A few chunks per thread balance environments that reset or turn.
             n.div_ceil(self.threads * 4)
         } else {

@@ -52,6 +52,11 @@ fn compare(
     let first_seed = 1000;
     let seeds: Vec<Option<u64>> = (0..n).map(|i| Some(first_seed + i as u64)).collect();
     batch.reset(&seeds, &mut obs).unwrap();
+    assert_eq!(
+        batch.parallel(),
+        threads > 1,
+        "the test must run where it says it runs"
+    );
 
     let mut singles: Vec<Single> = (0..n)
         .map(|i| {
