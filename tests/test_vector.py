@@ -222,11 +222,12 @@ def test_bad_discrete_actions_and_batch_arguments():
 
 @pytest.mark.parametrize("threads", [1, 2])
 def test_a_panic_in_one_world_is_an_exception_and_poisons_the_batch(threads):
-    envs = SearoomVectorEnv(64, "multi_ship", threads=threads)
+    envs = SearoomVectorEnv(256, "multi_ship", threads=threads)
     envs.reset(seed=0)
-    zeros = np.zeros((64, 2), np.float32)
+    assert envs._native.parallel == (threads > 1)  # the panic happens on a pool worker
+    zeros = np.zeros((256, 2), np.float32)
     envs.step(zeros)
-    envs._native._inject_panic(37)
+    envs._native._inject_panic(137)
     with pytest.raises(InternalError, match="deliberate panic"):
         envs.step(zeros)
     with pytest.raises(ResetNeededError, match="interrupted"):
