@@ -15,6 +15,7 @@ import json
 import math
 import os
 import zipfile
+from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any
 
@@ -40,7 +41,7 @@ SHIELD_MODES = ("off", "vo", "ivo", "hivo")
 _GOAL_SIN, _GOAL_COS, _VCS_MID, _VCS_HALF = 2, 3, 9, 10
 
 
-class Policy:
+class Policy(ABC):
     """Maps a batch of observations to a batch of actions.
 
     `name` is what logs record; `env_kwargs` are environment arguments the policy needs
@@ -54,10 +55,10 @@ class Policy:
         self.action_type = action_type
         self.env_kwargs = {"action_type": action_type}
 
+    @abstractmethod
     def act(self, obs: np.ndarray, seeds: np.ndarray, step: int) -> np.ndarray:
         """Actions for `obs` (N, obs_len); `seeds` (N,) are the episodes' seeds, `step` the
         index of the step about to be taken."""
-        raise NotImplementedError
 
 
 def _splitmix64(x: np.ndarray) -> np.ndarray:

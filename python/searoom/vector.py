@@ -19,6 +19,7 @@ Every returned array is new: nothing returned is overwritten by a later step.
 
 from __future__ import annotations
 
+import inspect
 import os
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -40,21 +41,12 @@ from searoom.exceptions import InvalidArgumentError
 
 __all__ = ["SearoomVecEnv", "SearoomVectorEnv", "make_sb3_vec_env", "make_vector_env"]
 
-# Arguments of SearoomEnv that configure the native environment (render_mode excepted).
+# Arguments of SearoomEnv that configure the native environment, with their defaults (the
+# scenario and the render arguments excepted: a native batch does not render).
 _ENV_DEFAULTS: dict[str, Any] = {
-    "shield": "hivo",
-    "action_type": "continuous",
-    "k_obstacles": 8,
-    "sensing_range": None,
-    "n_ships": 8,
-    "family_params": None,
-    "terminate_on_collision": True,
-    "reward_weights": None,
-    "colreg_rewards": None,
-    "shield_horizon": 120.0,
-    "inflation": "d_safe",
-    "colreg_constraints": True,
-    "shield_config": None,
+    name: p.default
+    for name, p in inspect.signature(SearoomEnv.__init__).parameters.items()
+    if p.kind is inspect.Parameter.KEYWORD_ONLY and not name.startswith("render_")
 }
 _AUTORESET_NAMES = {
     AutoresetMode.NEXT_STEP: "next_step",
@@ -97,7 +89,7 @@ def _seed_list(seed: int | Sequence[int | None] | None, n: int) -> list[int | No
 
 
 def _fill_unstarted(
-    batch: _native.Batch, seeds: list[int | None], started: np.ndarray, rng: np.random.Generator
+    seeds: list[int | None], started: np.ndarray, rng: np.random.Generator
 ) -> list[int | None]:
     """A seed drawn from `rng` for each environment that has no seed and has never run."""
     missing = [i for i, s in enumerate(seeds) if s is None and not started[i]]
@@ -235,11 +227,11 @@ class SearoomVectorEnv(VectorEnv):
                 )
             if not self._ready and not mask.all():
                 raise InvalidArgumentError("the first reset must reset every environment")
-            seeds = _fill_unstarted(self._native, seeds, self._started, self.np_random)
+            seeds = _fill_unstarted(seeds, self._started, self.np_random)
             obs = self._native.reset_masked(mask, seeds)
             self._started |= mask
         else:
-            seeds = _fill_unstarted(self._native, seeds, self._started, self.np_random)
+            seeds = _fill_unstarted(seeds, self._started, self.np_random)
             obs = self._native.reset(seeds)
             self._started[:] = True
         self._ready = True
@@ -402,7 +394,7 @@ if _VecEnv is not None:
                         "set_options: a batch takes one scenario for every environment"
                     )
                 self._native.set_scenario(_scenario_source(self._options[0]["scenario"]))
-            seeds = _fill_unstarted(self._native, seeds, self._started, self._rng)
+            seeds = _fill_unstarted(seeds, self._started, self._rng)
             obs = self._native.reset(seeds)
             self._started[:] = True
             self.reset_infos = self._native.sb3_infos()

@@ -70,10 +70,7 @@ impl ScenarioSource {
 /// splitmix64 step, so a chain of episodes is fixed by its first seed and neighbouring first
 /// seeds (`seed + i` for the i-th environment of a batch) give unrelated chains.
 pub fn next_episode_seed(seed: u64) -> u64 {
-    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    crate::world::splitmix64(seed)
 }
 
 #[cfg(test)]

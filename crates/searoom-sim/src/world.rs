@@ -370,7 +370,8 @@ fn advance_ship(
     execute(preset, state, &reach.plan(command), drift)
 }
 
-fn splitmix64(mut z: u64) -> u64 {
+/// SplitMix64: a seed hashed into an unrelated one (seeds of sub-generators, episode chains).
+pub(crate) fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
