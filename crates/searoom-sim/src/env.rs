@@ -612,7 +612,6 @@ pub struct Env<F: VelocityFilter = Unshielded> {
     range: f64,
     prev_commanded: Vec2,
     memory: ColregMemory,
-    pairs_before: Vec<PairReport>,
     contacts: Vec<ContactDisc>,
     roles: Vec<Option<Encounter>>,
     statics: Vec<StaticDisc>,
@@ -635,7 +634,6 @@ impl<F: VelocityFilter> Env<F> {
             range: 1.0,
             prev_commanded: Vec2::zeros(),
             memory: ColregMemory::default(),
-            pairs_before: Vec::new(),
             contacts: Vec::new(),
             roles: Vec::new(),
             statics: Vec::new(),
@@ -711,8 +709,6 @@ impl<F: VelocityFilter> Env<F> {
         let n_obstacles = world.obstacles().len();
         let n_discs = world.obstacles().shield_disc_count();
         // Cleared, then reserved: capacity kept from earlier episodes is reused.
-        self.pairs_before.clear();
-        self.pairs_before.reserve(n_targets);
         self.contacts.clear();
         self.contacts.reserve(n_targets);
         self.roles.clear();
@@ -806,8 +802,6 @@ impl<F: VelocityFilter> Env<F> {
         }
         let before = world.own().state;
         let goal_before = world.events().goal_distance();
-        self.pairs_before.clear();
-        self.pairs_before.extend_from_slice(world.events().pairs());
         world.step_velocity(report.executed);
 
         let (raw, violations) = self.score(&before, goal_before, &report);
@@ -868,7 +862,7 @@ impl<F: VelocityFilter> Env<F> {
         }
     }
 
-    /// The step's unweighted reward terms and violations; `self.pairs_before` and
+    /// The step's unweighted reward terms and violations; the world's previous pairs and
     /// `self.memory.side` still hold the state at the start of the step.
     fn score(
         &mut self,
@@ -911,7 +905,8 @@ impl<F: VelocityFilter> Env<F> {
 
         // Give-way and head-on roles held before CPA.
         let (mut head_on, mut crossing, mut tcpa_min) = (false, false, f64::INFINITY);
-        for p in &self.pairs_before {
+        let pairs_before = world.previous_pairs();
+        for p in pairs_before {
             if p.tcpa > 0.0 {
                 match p.encounter {
                     Encounter::HeadOn => head_on = true,
@@ -938,8 +933,7 @@ impl<F: VelocityFilter> Env<F> {
         // Crossing ahead of a crossing give-way target: a change of side of its heading line
         // while ahead of it.
         let p_own = after.position;
-        for ((p, target), side_before) in self
-            .pairs_before
+        for ((p, target), side_before) in pairs_before
             .iter()
             .zip(world.targets())
             .zip(&self.memory.side)
@@ -958,7 +952,7 @@ impl<F: VelocityFilter> Env<F> {
 
         // Stand-on roles before Rule 17 applies.
         let mut standing = false;
-        for (p, latched) in self.pairs_before.iter().zip(self.memory.rule17.iter_mut()) {
+        for (p, latched) in pairs_before.iter().zip(self.memory.rule17.iter_mut()) {
             if !p.encounter.is_stand_on() {
                 *latched = false;
                 continue;

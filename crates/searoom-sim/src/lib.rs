@@ -59,7 +59,7 @@ pub mod trafficgen;
 pub mod vessel;
 pub mod world;
 
-pub use batch::{Autoreset, Batch, BatchError};
+pub use batch::{Autoreset, Batch, BatchError, Outcomes};
 pub use colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose};
 pub use disturbance::{
     CurrentConfig, CurrentVariation, Disturbance, DisturbanceConfig, WindConfig,

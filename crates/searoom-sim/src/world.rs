@@ -282,6 +282,8 @@ pub struct World {
     trackers: Vec<EncounterTracker>,
     step: u64,
     events: StepEvents,
+    /// The pairs of the state before the last step (swapped with `events.pairs`, not copied).
+    previous_pairs: Vec<PairReport>,
     // Per-step buffers.
     views: Vec<ShipView>,
     positions: Vec<Vec2>,
@@ -338,10 +340,12 @@ const STEADY_TOL: f64 = 1e-12;
 /// [`crate::advance`] (with `reach`, the ship's reachable set for `dt`, when known), with a
 /// steady ship asked to hold (yaw rate, speed and heading already those of the command, to
 /// rounding) moved along the straight line the dynamics integrate, in closed form: the result
-/// agrees with `advance` to rounding and costs no integration.
+/// agrees with `advance` to rounding and costs no integration. `water` is the ship's
+/// [`VesselState::velocity_through_water`], kept from the last refresh.
 fn advance_ship(
     preset: &VesselPreset,
     state: &VesselState,
+    water: Vec2,
     command: &Command,
     dt: f64,
     drift: Vec2,
@@ -357,7 +361,7 @@ fn advance_ship(
         && state.speed <= preset.speed_max;
     if steady {
         let mut next = *state;
-        next.position += state.velocity_over_ground(drift) * dt;
+        next.position += (water + drift) * dt;
         return next;
     }
     let reach = match reach {
@@ -520,6 +524,7 @@ impl World {
             trackers: vec![EncounterTracker::new(); n_targets],
             step: 0,
             events: StepEvents::with_capacity(n_targets, obstacles.len()),
+            previous_pairs: Vec::with_capacity(n_targets),
             obstacles,
             views: Vec::with_capacity(n),
             positions: Vec::with_capacity(n),
@@ -603,18 +608,20 @@ impl World {
         own.state = advance_ship(
             &own.preset,
             &own.state,
+            self.water[0].velocity,
             &command,
             dt,
             own_drift,
             self.own_reach.as_ref(),
         );
-        for (t, ship) in self.ships[1..].iter_mut().enumerate() {
+        for (t, (ship, water)) in self.ships[1..].iter_mut().zip(&self.water[1..]).enumerate() {
             if self.traffic.is_anchored(t) {
                 continue;
             }
             ship.state = advance_ship(
                 &ship.preset,
                 &ship.state,
+                water.velocity,
                 &self.commands[t],
                 dt,
                 target_drift,
@@ -641,6 +648,7 @@ impl World {
 
     /// Events, encounter roles and contacts of the present state.
     fn evaluate(&mut self, dt: f64) {
+        std::mem::swap(&mut self.previous_pairs, &mut self.events.pairs);
         let Self {
             config,
             colreg,
@@ -786,6 +794,12 @@ impl World {
     /// The events of the last step (of the initial state before the first step).
     pub fn events(&self) -> &StepEvents {
         &self.events
+    }
+
+    /// The pairs of [`StepEvents::pairs`] as they were before the last step (empty before the
+    /// first).
+    pub fn previous_pairs(&self) -> &[PairReport] {
+        &self.previous_pairs
     }
 
     /// Own ship.
