@@ -110,6 +110,12 @@ impl Cone {
         let p = finite_vec("p", p)?;
         let r = non_negative("r", r)?;
         let horizon = check_horizon("horizon", horizon)?;
+        Ok(Self::build_valid(apex, p, r, horizon, scale))
+    }
+
+    /// [`Cone::build`] on checked inputs.
+    #[inline]
+    fn build_valid(apex: Vec2, p: Vec2, r: f64, horizon: f64, scale: f64) -> Self {
         let d2 = p.norm_squared();
         let dist = d2.sqrt();
         // The shape depends on `p` and `r` only; a zero horizon empties the set but keeps the
@@ -135,7 +141,7 @@ impl Cone {
         // outside; the selection's margin is larger (its candidates come from intersections).
         let inside = (floor - CONTAINS_TOL * (1.0 + dist)).max(0.0);
         let forbid = (floor - FORBID_TOL * (1.0 + dist)).max(0.0);
-        Ok(Self {
+        Self {
             apex,
             p,
             r,
@@ -145,7 +151,7 @@ impl Cone {
             dist,
             floor_sq: inside * inside,
             forbid_sq: forbid * forbid,
-        })
+        }
     }
 
     /// The same cone truncated at another horizon (s, `inf` for none).
@@ -457,27 +463,38 @@ pub enum VelocityObstacle {
 /// reciprocates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hivo {
-    /// The VO half.
+    /// The VO half (its apex is the obstacle velocity `v_O`).
     pub vo: Cone,
-    /// The IVO half.
-    pub ivo: Cone,
-    v_o: Vec2,
+    /// Apex of the IVO half, `(v_R + v_O) / 2`; the IVO is the VO's shape there at scale 2,
+    /// so only the apex is kept (the obstacle is half the size, and a shield builds one per
+    /// contact per step).
+    ivo_apex: Vec2,
     p_hat: Vec2,
     /// Sign of `det(p, v_R - v_O)`: +1 left of the line of sight, -1 right, 0 on it.
     side: f64,
+}
+
+/// The checks every constructor makes, in the order they report.
+fn check_inputs(p: Vec2, v_r: Vec2, v_o: Vec2, r: f64, horizon: f64) -> Result<()> {
+    finite_vec("v_o", v_o)?;
+    finite_vec("p", p)?;
+    non_negative("r", r)?;
+    check_horizon("horizon", horizon)?;
+    finite_vec("v_r", v_r)?;
+    Ok(())
 }
 
 impl Hivo {
     /// Builds the HIVO of an obstacle at relative position `p` with velocity `v_o`, for own ship
     /// moving at `v_r`.
     pub fn new(p: Vec2, v_r: Vec2, v_o: Vec2, r: f64, horizon: f64) -> Result<Self> {
-        let vo = Cone::vo(p, v_o, r, horizon)?;
-        // The IVO has the VO's shape (it depends on p and r only) at another apex and scale.
-        let ivo = Cone {
-            apex: 0.5 * (finite_vec("v_r", v_r)? + v_o),
-            scale: 2.0,
-            ..vo
-        };
+        check_inputs(p, v_r, v_o, r, horizon)?;
+        Ok(Self::new_valid(p, v_r, v_o, r, horizon))
+    }
+
+    #[inline]
+    fn new_valid(p: Vec2, v_r: Vec2, v_o: Vec2, r: f64, horizon: f64) -> Self {
+        let vo = Cone::build_valid(v_o, p, r, horizon, 1.0);
         let n = vo.dist;
         let p_hat = if n > 0.0 { p / n } else { Vec2::zeros() };
         let s = det(p_hat, v_r - v_o);
@@ -488,18 +505,28 @@ impl Hivo {
         } else {
             0.0
         };
-        Ok(Self {
+        Self {
             vo,
-            ivo,
-            v_o,
+            ivo_apex: 0.5 * (v_r + v_o),
             p_hat,
             side,
-        })
+        }
+    }
+
+    /// The IVO half: the VO's shape (it depends on `p` and `r` only) at the IVO's apex and
+    /// scale.
+    #[inline]
+    pub fn ivo(&self) -> Cone {
+        Cone {
+            apex: self.ivo_apex,
+            scale: 2.0,
+            ..self.vo
+        }
     }
 
     /// The cone eq. 3 selects for candidate `u`.
     pub fn selected(&self, u: Vec2) -> ConeKind {
-        if det(self.p_hat, u - self.v_o) * self.side > 0.0 {
+        if det(self.p_hat, u - self.vo.apex) * self.side > 0.0 {
             ConeKind::Ivo
         } else {
             ConeKind::Vo
@@ -508,11 +535,11 @@ impl Hivo {
 
     /// The cone of eq. 3 for `u`; on the line of sight (`<= 0`) it is the VO.
     #[inline]
-    fn cone_for(&self, u: Vec2) -> &Cone {
-        if det(self.p_hat, u - self.v_o) * self.side > 0.0 {
-            &self.ivo
+    fn cone_for(&self, u: Vec2) -> Cone {
+        if det(self.p_hat, u - self.vo.apex) * self.side > 0.0 {
+            self.ivo()
         } else {
-            &self.vo
+            self.vo
         }
     }
 
@@ -522,32 +549,32 @@ impl Hivo {
     /// one cone alone loses the nearest point whenever it is a limit from the other side.)
     #[inline]
     fn forbids(&self, u: Vec2) -> bool {
-        let w = u - self.v_o;
+        let w = u - self.vo.apex;
         let s = det(self.p_hat, w) * self.side;
         let tol = 1e-9 * (1.0 + w.x.abs() + w.y.abs());
         if self.side == 0.0 || s < -tol {
             self.vo.forbids(u)
         } else if s > tol {
-            self.ivo.forbids(u)
+            self.ivo().forbids(u)
         } else {
-            self.vo.forbids(u) && self.ivo.forbids(u)
+            self.vo.forbids(u) && self.ivo().forbids(u)
         }
     }
 
     /// Selection TTC matching [`Hivo::forbids`]: on the line of sight the better of the cones.
     #[inline]
     fn closure_ttc(&self, u: Vec2, exact: bool) -> f64 {
-        let w = u - self.v_o;
+        let w = u - self.vo.apex;
         let s = det(self.p_hat, w) * self.side;
         let tol = 1e-9 * (1.0 + w.x.abs() + w.y.abs());
         if self.side == 0.0 || s < -tol {
             self.vo.selection_ttc(u, exact)
         } else if s > tol {
-            self.ivo.selection_ttc(u, exact)
+            self.ivo().selection_ttc(u, exact)
         } else {
             self.vo
                 .selection_ttc(u, exact)
-                .max(self.ivo.selection_ttc(u, exact))
+                .max(self.ivo().selection_ttc(u, exact))
         }
     }
 
@@ -555,7 +582,6 @@ impl Hivo {
     pub fn with_horizon(&self, horizon: f64) -> Result<Self> {
         Ok(Self {
             vo: self.vo.with_horizon(horizon)?,
-            ivo: self.ivo.with_horizon(horizon)?,
             ..*self
         })
     }
@@ -591,6 +617,27 @@ impl VelocityObstacle {
             ConeKind::Ivo => Self::ivo(p, v_r, v_o, r, horizon),
             ConeKind::Hivo => Self::hivo(p, v_r, v_o, r, horizon),
         }
+    }
+
+    /// [`VelocityObstacle::new`] written straight into `out`: the same checks and the same
+    /// obstacle, without moving a few hundred bytes through a `Result` (a shield builds one per
+    /// contact per step).
+    pub fn push_new(
+        out: &mut Vec<Self>,
+        kind: ConeKind,
+        p: Vec2,
+        v_r: Vec2,
+        v_o: Vec2,
+        r: f64,
+        horizon: f64,
+    ) -> Result<()> {
+        check_inputs(p, v_r, v_o, r, horizon)?;
+        out.push(match kind {
+            ConeKind::Vo => Self::Vo(Cone::build_valid(v_o, p, r, horizon, 1.0)),
+            ConeKind::Ivo => Self::Ivo(Cone::build_valid(0.5 * (v_r + v_o), p, r, horizon, 2.0)),
+            ConeKind::Hivo => Self::Hivo(Hivo::new_valid(p, v_r, v_o, r, horizon)),
+        });
+        Ok(())
     }
 
     /// Which form this is.
@@ -654,7 +701,7 @@ impl VelocityObstacle {
             Self::Hivo(h) if h.side == 0.0 => h.vo.distance_lower_bound(q),
             Self::Hivo(h) => {
                 h.vo.distance_lower_bound(q)
-                    .min(h.ivo.distance_lower_bound(q))
+                    .min(h.ivo().distance_lower_bound(q))
             }
         }
     }
@@ -667,9 +714,9 @@ impl VelocityObstacle {
                 let skip = (h.side != 0.0).then_some(h.side > 0.0);
                 h.vo.push_boundary_except(out, skip);
                 if h.side != 0.0 {
-                    h.ivo.push_boundary(out);
+                    h.ivo().push_boundary(out);
                     if h.p_hat != Vec2::zeros() {
-                        out.push(Primitive::line(h.v_o, h.p_hat));
+                        out.push(Primitive::line(h.vo.apex, h.p_hat));
                     }
                 }
             }

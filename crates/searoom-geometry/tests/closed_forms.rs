@@ -820,7 +820,7 @@ fn hivo_halves_are_the_vo_and_the_ivo() {
                 let v_o = Vec2::new(-0.5, 0.25 * k as f64);
                 let h = Hivo::new(p, v_r, v_o, r, horizon).unwrap();
                 assert_eq!(h.vo, Cone::vo(p, v_o, r, horizon).unwrap());
-                assert_eq!(h.ivo, Cone::ivo(p, v_r, v_o, r, horizon).unwrap());
+                assert_eq!(h.ivo(), Cone::ivo(p, v_r, v_o, r, horizon).unwrap());
             }
         }
     }

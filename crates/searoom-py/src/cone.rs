@@ -196,7 +196,7 @@ impl PyVelocityObstacle {
     fn ivo_cone(&self) -> Option<PyCone> {
         match self.0 {
             VelocityObstacle::Ivo(c) => Some(PyCone(c)),
-            VelocityObstacle::Hivo(h) => Some(PyCone(h.ivo)),
+            VelocityObstacle::Hivo(h) => Some(PyCone(h.ivo())),
             VelocityObstacle::Vo(_) => None,
         }
     }
@@ -206,7 +206,7 @@ impl PyVelocityObstacle {
     fn cones<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         match self.0 {
             VelocityObstacle::Vo(c) | VelocityObstacle::Ivo(c) => PyTuple::new(py, [PyCone(c)]),
-            VelocityObstacle::Hivo(h) => PyTuple::new(py, [PyCone(h.vo), PyCone(h.ivo)]),
+            VelocityObstacle::Hivo(h) => PyTuple::new(py, [PyCone(h.vo), PyCone(h.ivo())]),
         }
     }
 

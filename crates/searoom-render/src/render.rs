@@ -732,7 +732,7 @@ impl Renderer {
                 }
                 if let (Some(o), true) = (ivo_pass, side != 0.0) {
                     let half = Some((v_o, left * side));
-                    self.cone_piece(vt, &h.ivo, reach, half, col.ivo, o.is_some());
+                    self.cone_piece(vt, &h.ivo(), reach, half, col.ivo, o.is_some());
                 }
             }
         }

@@ -416,14 +416,15 @@ impl Shield {
             }
             let rel = v_r - c.velocity;
             let r = self.inflated_radius(own.radius + c.radius, p, rel, cfg.obstacle_accel_max)?;
-            self.obstacles.push(VelocityObstacle::new(
+            VelocityObstacle::push_new(
+                &mut self.obstacles,
                 kind,
                 p,
                 v_r,
                 c.velocity,
                 r,
                 cfg.horizon,
-            )?);
+            )?;
             let role = roles.get(i).copied().flatten().unwrap_or_default();
             if !cfg.colreg {
                 continue;
@@ -437,8 +438,15 @@ impl Shield {
         for s in statics {
             let p = s.center - own.position;
             let r = self.inflated_radius(own.radius + s.radius, p, v_r, 0.0)?;
-            self.obstacles
-                .push(VelocityObstacle::vo(p, Vec2::zeros(), r, cfg.horizon)?);
+            VelocityObstacle::push_new(
+                &mut self.obstacles,
+                ConeKind::Vo,
+                p,
+                v_r,
+                Vec2::zeros(),
+                r,
+                cfg.horizon,
+            )?;
         }
 
         let mut stand_on_held = false;

@@ -210,7 +210,7 @@ fn forbidden(cone: &VelocityObstacle, u: Vec2) -> bool {
         VelocityObstacle::Hivo(h) => {
             let (p, w) = (h.vo.relative_position(), u - h.vo.apex());
             if det(p, w).abs() <= 1e-7 * p.norm() * (1.0 + w.norm()) {
-                h.vo.contains(u) && h.ivo.contains(u)
+                h.vo.contains(u) && h.ivo().contains(u)
             } else {
                 cone.contains(u)
             }
