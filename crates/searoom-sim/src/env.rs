@@ -460,10 +460,12 @@ pub struct EventSummary {
 
 fn min_clearance(world: &World) -> f64 {
     let own = world.own();
+    // The pairs' ranges are the centre distances of this state, one per target in order.
     world
         .targets()
         .iter()
-        .map(|t| (t.state.position - own.state.position).norm() - t.radius - own.radius)
+        .zip(world.events().pairs())
+        .map(|(t, p)| p.range - t.radius - own.radius)
         .fold(f64::INFINITY, f64::min)
 }
 

@@ -322,11 +322,23 @@ impl Traffic {
             }
             agents.push(agent);
         }
-        let n_cones = 2 * MAX_ENGAGED + MAX_STATIC_CONES;
+        // Only ships that avoid run selections: constant-velocity traffic needs no buffers.
+        let avoiding = agents
+            .iter()
+            .any(|a| matches!(a.kind, BehaviourKind::Colreg | BehaviourKind::WrongWay));
+        let n_cones = if avoiding {
+            2 * MAX_ENGAGED + MAX_STATIC_CONES
+        } else {
+            0
+        };
         Self {
             agents,
             waypoints,
-            scratch: SelectionScratch::with_capacity(n_cones),
+            scratch: if avoiding {
+                SelectionScratch::with_capacity(n_cones)
+            } else {
+                SelectionScratch::new()
+            },
             cones: Vec::with_capacity(n_cones),
             candidates: Vec::with_capacity(targets.len() + 1),
             static_near: Vec::with_capacity(if avoids_static {
@@ -353,6 +365,21 @@ impl Traffic {
     /// Whether target `t` stays where it is.
     pub fn is_anchored(&self, t: usize) -> bool {
         self.agents[t].kind == BehaviourKind::Anchored
+    }
+
+    /// The command target `t` holds for the whole episode, when it never decides anything
+    /// (constant velocity or ignoring everyone, without a route): [`Traffic::decide`] would
+    /// return it every step.
+    pub fn fixed_command(&self, t: usize) -> Option<Command> {
+        let a = &self.agents[t];
+        let holds = matches!(
+            a.kind,
+            BehaviourKind::ConstantVelocity | BehaviourKind::Ignore
+        ) && a.route.is_none();
+        holds.then_some(Command {
+            speed: a.speed,
+            heading: a.course,
+        })
     }
 
     /// Target `t`'s command for the coming interval. `me` is its ship index in `ships` (own

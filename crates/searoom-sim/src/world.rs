@@ -287,7 +287,10 @@ pub struct World {
     // Per-step buffers.
     views: Vec<ShipView>,
     positions: Vec<Vec2>,
+    /// Per target: its command for the coming interval (fixed ones set once, at the start).
     commands: Vec<Command>,
+    /// The targets that decide their command each step.
+    deciding: Vec<usize>,
     kinematics: Vec<Kinematics>,
     contacts: Vec<Contact>,
     gaps: Vec<(usize, f64)>,
@@ -509,6 +512,17 @@ impl World {
             .max(4.0 * max_radius)
             .max(1.0);
         let limit_steps = ((scenario.time_limit / scenario.dt) - 1e-9).ceil().max(1.0) as u64;
+        let commands: Vec<Command> = (0..n_targets)
+            .map(|t| {
+                traffic.fixed_command(t).unwrap_or(Command {
+                    speed: 0.0,
+                    heading: 0.0,
+                })
+            })
+            .collect();
+        let deciding = (0..n_targets)
+            .filter(|&t| traffic.fixed_command(t).is_none())
+            .collect();
         let mut world = Self {
             config,
             colreg: scenario.colreg,
@@ -528,13 +542,8 @@ impl World {
             obstacles,
             views: Vec::with_capacity(n),
             positions: Vec::with_capacity(n),
-            commands: vec![
-                Command {
-                    speed: 0.0,
-                    heading: 0.0
-                };
-                n_targets
-            ],
+            commands,
+            deciding,
             kinematics: Vec::with_capacity(n_targets),
             contacts: Vec::with_capacity(n_targets),
             gaps: Vec::with_capacity(scenario.obstacles.len() + 1),
@@ -592,7 +601,7 @@ impl World {
             traffic: &self.config.traffic,
             dt: self.dt,
         };
-        for t in 0..self.commands.len() {
+        for &t in &self.deciding {
             self.commands[t] = self.traffic.decide(
                 t,
                 t + 1,
