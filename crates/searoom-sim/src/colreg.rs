@@ -266,6 +266,33 @@ pub fn assess(own: &Pose, target: &Pose, config: &ColregConfig) -> Assessment {
     }
 }
 
+/// [`assess`] as an [`EncounterTracker`] needs it: the bearing, course difference and sector
+/// (an arctangent) are worked out only when there is risk and `role_held` is false, the one
+/// case the tracker reads them; otherwise they are NaN, NaN and [`Encounter::None`].
+pub fn assess_for_tracker(
+    own: &Pose,
+    target: &Pose,
+    config: &ColregConfig,
+    role_held: bool,
+) -> Assessment {
+    let p = target.position - own.position;
+    let v = own.velocity - target.velocity;
+    let cpa = cpa_unchecked(p, v);
+    let moving = v.norm_squared() > REL_SPEED_SQ_EPS;
+    let risk = moving && cpa.tcpa >= 0.0 && cpa.tcpa <= config.t_max && cpa.dcpa <= config.d_min;
+    if risk && !role_held {
+        return assess(own, target, config);
+    }
+    Assessment {
+        bearing_deg: f64::NAN,
+        course_difference_deg: f64::NAN,
+        range: p.norm(),
+        cpa,
+        risk,
+        sector: Encounter::None,
+    }
+}
+
 /// The gated classification of this instant, without hysteresis.
 pub fn classify(own: &Pose, target: &Pose, config: &ColregConfig) -> Encounter {
     assess(own, target, config).encounter()

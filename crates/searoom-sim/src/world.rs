@@ -37,8 +37,10 @@
 use searoom_geometry::{Vcs, d_safe};
 
 use crate::Vec2;
-use crate::angle::{unit, wrap_pi};
-use crate::colreg::{ColregConfig, Encounter, EncounterTracker, Pose, assess};
+use crate::angle::{course_difference, relative_bearing, unit, wrap_pi};
+use crate::colreg::{
+    ColregConfig, Encounter, EncounterTracker, Pose, assess_for_tracker, classify_sector,
+};
 use crate::disturbance::Disturbance;
 use crate::dynamics::execute;
 use crate::obstacles::{ObstacleConfig, Obstacles};
@@ -160,18 +162,38 @@ pub struct PairReport {
     pub id: u32,
     /// Centre distance (m).
     pub range: f64,
-    /// The target's relative bearing from own bow (degrees, clockwise).
-    pub bearing_deg: f64,
     /// Time to the closest point of approach (s; negative when diverging).
     pub tcpa: f64,
     /// Distance at the closest point of approach from now on (m).
     pub dcpa: f64,
     /// Whether the risk gate holds now.
     pub risk: bool,
-    /// The instant's sector classification, whatever the risk.
-    pub sector: Encounter,
     /// The role held with hysteresis ([`EncounterTracker`]), own ship's point of view.
     pub encounter: Encounter,
+    /// Target position minus own position (m).
+    pub relative: Vec2,
+    /// Own heading (ENU, rad).
+    pub own_heading: f64,
+    /// The target's heading (ENU, rad).
+    pub target_heading: f64,
+}
+
+impl PairReport {
+    /// The target's relative bearing from own bow (degrees, clockwise, `[0, 360)`). Worked
+    /// out on demand: a step needs it only when a role is taken up.
+    pub fn bearing_deg(&self) -> f64 {
+        relative_bearing(Vec2::zeros(), self.own_heading, self.relative).to_degrees()
+    }
+
+    /// The target's heading relative to own heading (degrees, clockwise, `[0, 360)`).
+    pub fn course_difference_deg(&self) -> f64 {
+        course_difference(self.own_heading, self.target_heading).to_degrees()
+    }
+
+    /// The instant's sector classification, whatever the risk (see [`classify_sector`]).
+    pub fn sector(&self, config: &ColregConfig) -> Encounter {
+        classify_sector(self.bearing_deg(), self.course_difference_deg(), config)
+    }
 }
 
 /// The events of one step, in buffers sized when the world was built.
@@ -706,18 +728,20 @@ impl World {
                 heading: target.state.heading,
                 velocity: target.velocity,
             };
-            let a = assess(&own_pose, &target_pose, colreg);
+            let role_held = trackers[i].role() != Encounter::None;
+            let a = assess_for_tracker(&own_pose, &target_pose, colreg, role_held);
             let encounter = trackers[i].update(&a, colreg, dt);
             events.pairs.push(PairReport {
                 index: i,
                 id: target.id,
                 range: a.range,
-                bearing_deg: a.bearing_deg,
                 tcpa: a.cpa.tcpa,
                 dcpa: a.cpa.dcpa,
                 risk: a.risk,
-                sector: a.sector,
                 encounter,
+                relative: p,
+                own_heading: own.state.heading,
+                target_heading: target.state.heading,
             });
         }
         if !obstacles.is_empty() {

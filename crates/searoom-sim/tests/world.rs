@@ -10,8 +10,8 @@ use searoom_sim::angle::{unit, wrap_pi};
 use searoom_sim::geometry::{cpa, d_safe};
 use searoom_sim::scenario::{AvoidanceCone, Behaviour, Bounds, NonCompliance, StaticObstacle};
 use searoom_sim::{
-    Command, CurrentConfig, CurrentVariation, Encounter, HashGrid, Other, SensorConfig, Vec2,
-    VesselPreset, WindConfig, World,
+    Command, CurrentConfig, CurrentVariation, Encounter, HashGrid, Other, Pose, SensorConfig, Vec2,
+    VesselPreset, WindConfig, World, colreg::assess,
 };
 
 const HOLD_NORTH: Command = Command {
@@ -483,6 +483,16 @@ fn pair_cpa_matches_the_geometry_of_the_true_states() {
             assert!((pr.range - p.norm()).abs() <= 1e-9 * p.norm());
             assert_eq!(pr.encounter, w.trackers()[i].role());
             assert_eq!((pr.index, pr.id), (i, t.id));
+            // The bearing and sector worked out on demand are those of the full assessment.
+            let pose = |s: &searoom_sim::world::Ship| Pose {
+                position: s.state.position,
+                heading: s.state.heading,
+                velocity: s.velocity,
+            };
+            let a = assess(&pose(own), &pose(t), w.colreg());
+            assert_eq!(pr.bearing_deg(), a.bearing_deg);
+            assert_eq!(pr.course_difference_deg(), a.course_difference_deg);
+            assert_eq!(pr.sector(w.colreg()), a.sector);
         }
     }
 }
