@@ -113,9 +113,24 @@ impl Cone {
         Ok(Self::build_valid(apex, p, r, horizon, scale))
     }
 
+    /// Whether velocity `u` lies in the VO of [`Cone::vo`]`(p, v_o, r, horizon)`, exactly as
+    /// that cone's [`Cone::contains`] says, without building its legs (membership needs only
+    /// the distance and the shape's kind): an observation asks this of every contact each step.
+    pub fn vo_contains(p: Vec2, v_o: Vec2, r: f64, horizon: f64, u: Vec2) -> Result<bool> {
+        check_inputs(p, v_o, v_o, r, horizon)?;
+        finite_vec("u", u)?;
+        Ok(Self::build_shape(v_o, p, r, horizon, 1.0, false).contains(u))
+    }
+
     /// [`Cone::build`] on checked inputs.
     #[inline]
     fn build_valid(apex: Vec2, p: Vec2, r: f64, horizon: f64, scale: f64) -> Self {
+        Self::build_shape(apex, p, r, horizon, scale, true)
+    }
+
+    /// [`Cone::build_valid`], with the legs of an open cone left zero unless `legs`.
+    #[inline]
+    fn build_shape(apex: Vec2, p: Vec2, r: f64, horizon: f64, scale: f64, legs: bool) -> Self {
         let d2 = p.norm_squared();
         let dist = d2.sqrt();
         // The shape depends on `p` and `r` only; a zero horizon empties the set but keeps the
@@ -126,7 +141,7 @@ impl Cone {
             // Touching to rounding counts as overlap: a cone with a vanishing tangent is a
             // half-plane, and its distance margin would admit closing angles ~ sqrt(margin).
             Shape::Overlap
-        } else {
+        } else if legs {
             let tangent = (d2 - r * r).sqrt();
             let left = Vec2::new(p.x * tangent - p.y * r, p.x * r + p.y * tangent) / d2;
             let right = Vec2::new(p.x * tangent + p.y * r, -p.x * r + p.y * tangent) / d2;
@@ -134,6 +149,12 @@ impl Cone {
                 left,
                 right,
                 tangent,
+            }
+        } else {
+            Shape::Open {
+                left: Vec2::zeros(),
+                right: Vec2::zeros(),
+                tangent: 0.0,
             }
         };
         let floor = r.min(dist);

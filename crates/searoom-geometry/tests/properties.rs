@@ -1007,3 +1007,22 @@ fn ivo_replanning_against_a_non_reciprocating_ship_comes_closer_than_vo() {
     assert!(d_vo >= 4.0 * 0.97, "VO vs non-reciprocating: {d_vo}");
     assert!(d_ivo < d_vo, "IVO {d_ivo} vs VO {d_vo}");
 }
+
+proptest! {
+    #![proptest_config(cfg(2000))]
+
+    /// The observation's leg-free membership test agrees with the full cone, including
+    /// overlapping discs, zero radii and zero horizons.
+    #[test]
+    fn vo_contains_is_the_cones_membership(
+        px in -300.0..300.0f64, py in -300.0..300.0f64,
+        ox in -10.0..10.0f64, oy in -10.0..10.0f64,
+        ux in -10.0..10.0f64, uy in -10.0..10.0f64,
+        r in prop_oneof![Just(0.0), 0.0..400.0f64],
+        horizon in prop_oneof![Just(0.0), Just(f64::INFINITY), 0.0..500.0f64],
+    ) {
+        let (p, v_o, u) = (v(px, py), v(ox, oy), v(ux, uy));
+        let full = Cone::vo(p, v_o, r, horizon).unwrap().contains(u);
+        prop_assert_eq!(Cone::vo_contains(p, v_o, r, horizon, u).unwrap(), full);
+    }
+}

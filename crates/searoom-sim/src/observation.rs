@@ -53,7 +53,7 @@
 //!
 //! ties by ships before statics, then index.
 
-use searoom_geometry::{VelocityObstacle, cpa_unchecked, ttc_unchecked};
+use searoom_geometry::{Cone, cpa_unchecked, ttc_unchecked};
 
 use crate::Vec2;
 use crate::colreg::Encounter;
@@ -312,8 +312,7 @@ pub(crate) fn write_slot(
         out[ENCOUNTER_OFFSET + h] = 1.0;
     }
     out[13] = if c.is_static { 1.0 } else { 0.0 };
-    let in_vo =
-        VelocityObstacle::vo(p, c.velocity, c.radius, s.t_max).is_ok_and(|vo| vo.contains(own_v));
+    let in_vo = Cone::vo_contains(p, c.velocity, c.radius, s.t_max, own_v).unwrap_or(false);
     out[14] = if in_vo { 1.0 } else { 0.0 };
 }
 

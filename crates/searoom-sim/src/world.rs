@@ -313,6 +313,9 @@ pub struct World {
     commands: Vec<Command>,
     /// The targets that decide their command each step.
     deciding: Vec<usize>,
+    /// Per target: whether it is anchored (kept here, next to the ships, because the behaviour
+    /// states are large and every step asks).
+    anchored: Vec<bool>,
     kinematics: Vec<Kinematics>,
     contacts: Vec<Contact>,
     gaps: Vec<(usize, f64)>,
@@ -545,6 +548,7 @@ impl World {
         let deciding = (0..n_targets)
             .filter(|&t| traffic.fixed_command(t).is_none())
             .collect();
+        let anchored = (0..n_targets).map(|t| traffic.is_anchored(t)).collect();
         let mut world = Self {
             config,
             colreg: scenario.colreg,
@@ -566,6 +570,7 @@ impl World {
             positions: Vec::with_capacity(n),
             commands,
             deciding,
+            anchored,
             kinematics: Vec::with_capacity(n_targets),
             contacts: Vec::with_capacity(n_targets),
             gaps: Vec::with_capacity(scenario.obstacles.len() + 1),
@@ -597,7 +602,7 @@ impl World {
             water.update(&ship.state);
             ship.velocity = if i == 0 {
                 water.velocity + own_drift
-            } else if self.traffic.is_anchored(i - 1) {
+            } else if self.anchored[i - 1] {
                 Vec2::zeros()
             } else {
                 water.velocity + target_drift
@@ -645,8 +650,13 @@ impl World {
             own_drift,
             self.own_reach.as_ref(),
         );
-        for (t, (ship, water)) in self.ships[1..].iter_mut().zip(&self.water[1..]).enumerate() {
-            if self.traffic.is_anchored(t) {
+        for (t, ((ship, water), &anchored)) in self.ships[1..]
+            .iter_mut()
+            .zip(&self.water[1..])
+            .zip(&self.anchored)
+            .enumerate()
+        {
+            if anchored {
                 continue;
             }
             ship.state = advance_ship(
@@ -778,7 +788,9 @@ impl World {
             grid.for_each_candidate(pi, reach_all, |j| {
                 if j > i {
                     let sj = &ships[j];
-                    if (sj.state.position - pi).norm() < si.radius + sj.radius {
+                    // Squares: no root per pair (a few dozen pairs per step with 8 ships).
+                    let r = si.radius + sj.radius;
+                    if (sj.state.position - pi).norm_squared() < r * r {
                         push(
                             events,
                             TrafficCollision {
