@@ -40,6 +40,6 @@ pub use rule::Wedge;
 pub use safety::{AdaptiveRadius, collision_distance, d_safe, decay};
 pub use select::{
     FALLBACK_GRID, SafeVelocity, SelectionScratch, min_time_to_collision, safe_velocity,
-    safe_velocity_with_rules,
+    safe_velocity_with_rules, safe_velocity_with_rules_untimed,
 };
 pub use vcs::{KinematicLimits, Vcs};

@@ -200,6 +200,38 @@ pub fn safe_velocity_with_rules(
     rules: &[Wedge],
     scratch: &mut SelectionScratch,
 ) -> Result<SafeVelocity> {
+    select(command, vcs, obstacles, rules, scratch, true)
+}
+
+/// [`safe_velocity_with_rules`] without the report's times to collision: the same velocity and
+/// flags, with `min_ttc_command` and `min_ttc` NaN. For callers that measure the times their
+/// own way (the shield reports them against the uninflated hulls), which saves two exact times
+/// per obstacle per call.
+pub fn safe_velocity_with_rules_untimed(
+    command: Vec2,
+    vcs: &Vcs,
+    obstacles: &[VelocityObstacle],
+    rules: &[Wedge],
+    scratch: &mut SelectionScratch,
+) -> Result<SafeVelocity> {
+    select(command, vcs, obstacles, rules, scratch, false)
+}
+
+fn select(
+    command: Vec2,
+    vcs: &Vcs,
+    obstacles: &[VelocityObstacle],
+    rules: &[Wedge],
+    scratch: &mut SelectionScratch,
+    timed: bool,
+) -> Result<SafeVelocity> {
+    let report_min_ttc = |u: Vec2, obstacles: &[VelocityObstacle]| {
+        if timed {
+            report_min_ttc(u, obstacles)
+        } else {
+            f64::NAN
+        }
+    };
     let command = finite_vec("command", command)?;
     let command_admissible = vcs.contains(command);
     let min_ttc_command = report_min_ttc(command, obstacles);

@@ -7,7 +7,8 @@ use std::f64::consts::PI;
 use proptest::prelude::*;
 use searoom_geometry::{
     Cone, ConeKind, SafeVelocity, SelectionScratch, Vcs, Vec2, VelocityObstacle, Wedge,
-    min_distance, relative, safe_velocity, safe_velocity_with_rules, time_to_collision,
+    min_distance, relative, safe_velocity, safe_velocity_with_rules,
+    safe_velocity_with_rules_untimed, time_to_collision,
 };
 
 fn v(x: f64, y: f64) -> Vec2 {
@@ -1024,5 +1025,29 @@ proptest! {
         let (p, v_o, u) = (v(px, py), v(ox, oy), v(ux, uy));
         let full = Cone::vo(p, v_o, r, horizon).unwrap().contains(u);
         prop_assert_eq!(Cone::vo_contains(p, v_o, r, horizon, u).unwrap(), full);
+    }
+}
+
+proptest! {
+    #![proptest_config(cfg(300))]
+
+    /// The untimed selection picks the same velocity with the same flags; only the times are
+    /// left out.
+    #[test]
+    fn untimed_selection_is_the_timed_one(s in scene_strategy(), mask in 0u32..64) {
+        let rules: Vec<Wedge> = (0..s.obs.len())
+            .filter(|i| mask >> i & 1 == 1)
+            .map(|i| Wedge::colreg(s.obs[i].p, s.obs[i].v_o).unwrap())
+            .collect();
+        let (vcs, obstacles) = (crate_vcs(&s), crate_obstacles(&s));
+        let mut scratch = SelectionScratch::new();
+        let timed = safe_velocity_with_rules(s.command, &vcs, &obstacles, &rules, &mut scratch)
+            .unwrap();
+        let untimed =
+            safe_velocity_with_rules_untimed(s.command, &vcs, &obstacles, &rules, &mut scratch)
+                .unwrap();
+        prop_assert!(untimed.min_ttc.is_nan() && untimed.min_ttc_command.is_nan());
+        let strip = |o: SafeVelocity| SafeVelocity { min_ttc: 0.0, min_ttc_command: 0.0, ..o };
+        prop_assert_eq!(strip(untimed), strip(timed));
     }
 }

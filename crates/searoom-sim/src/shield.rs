@@ -11,8 +11,9 @@
 //!    overtaking add the passing-side [`Wedge`] (no passing starboard to starboard, no crossing
 //!    ahead); stand-on roles hold course and speed under [`Rule17Config`]; being overtaken adds
 //!    no side rule;
-//! 3. the geometry crate's exact selection, [`safe_velocity_with_rules`]: safety first, then the
-//!    rules, then the stand-on hold.
+//! 3. the geometry crate's exact selection, [`searoom_geometry::safe_velocity_with_rules`]
+//!    (untimed: the report's times come from the hulls): safety first, then the rules, then
+//!    the stand-on hold.
 //!
 //! Frame: everything is over ground. The VCS passed in is shifted by the drift (current plus
 //! leeway, see [`crate::reach::vcs`]), own and contact velocities are over ground, and so is the
@@ -36,7 +37,8 @@ use serde::{Deserialize, Serialize};
 
 use searoom_geometry::{
     AdaptiveRadius, ConeKind, REL_SPEED_SQ_EPS, SafeVelocity, SelectionScratch, Vcs,
-    VelocityObstacle, Wedge, cpa_unchecked, d_safe, safe_velocity_with_rules, ttc_unchecked,
+    VelocityObstacle, Wedge, cpa_unchecked, d_safe, safe_velocity_with_rules_untimed,
+    ttc_unchecked,
 };
 
 use crate::Vec2;
@@ -464,7 +466,7 @@ impl Shield {
             for &i in &self.stand_on {
                 self.held[i] = self.held[i].with_horizon(short)?;
             }
-            let o = safe_velocity_with_rules(
+            let o = safe_velocity_with_rules_untimed(
                 commanded,
                 &hold,
                 &self.held,
@@ -482,7 +484,7 @@ impl Shield {
         }
         let out = match out {
             Some(o) => o,
-            None => safe_velocity_with_rules(
+            None => safe_velocity_with_rules_untimed(
                 commanded,
                 vcs,
                 &self.obstacles,
