@@ -618,6 +618,9 @@ pub struct Env<F: VelocityFilter = Unshielded> {
     roles: Vec<Option<Encounter>>,
     statics: Vec<StaticDisc>,
     candidates: Vec<Candidate>,
+    /// The shown candidates' indices in danger order (sorting indices moves less than sorting
+    /// the candidates).
+    shown_order: Vec<u32>,
     /// Per scenario obstacle: its most dangerous disc in range (TTC, gap, disc index).
     best_static: Vec<Option<(f64, f64, usize)>>,
 }
@@ -640,6 +643,7 @@ impl<F: VelocityFilter> Env<F> {
             roles: Vec::new(),
             statics: Vec::new(),
             candidates: Vec::new(),
+            shown_order: Vec::new(),
             best_static: Vec::new(),
         })
     }
@@ -1067,7 +1071,11 @@ impl<F: VelocityFilter> Env<F> {
                 .select_nth_unstable_by(k - 1, |a, b| a.danger_order(b));
         }
         let shown = self.candidates.len().min(k);
-        self.candidates[..shown].sort_unstable_by(|a, b| a.danger_order(b));
+        let cands = &self.candidates;
+        self.shown_order.clear();
+        self.shown_order.extend(0..shown as u32);
+        self.shown_order
+            .sort_unstable_by(|&a, &b| cands[a as usize].danger_order(&cands[b as usize]));
 
         let speed_max = own.preset.speed_max.max(1e-9);
         let (lo, hi) = vcs.speed_range();
@@ -1103,7 +1111,11 @@ impl<F: VelocityFilter> Env<F> {
         };
         let slots = out[OWN_FEATURES..].chunks_exact_mut(SLOT_FEATURES);
         for (i, slot) in slots.enumerate() {
-            match self.candidates.get(i).filter(|_| i < shown) {
+            match self
+                .shown_order
+                .get(i)
+                .map(|&j| &self.candidates[j as usize])
+            {
                 Some(c) => write_slot(slot, c, own_p, own_v, fwd, port, &scales),
                 None => slot.fill(0.0),
             }
