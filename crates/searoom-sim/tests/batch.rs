@@ -365,3 +365,66 @@ fn disabled_autoreset_needs_a_masked_reset() {
     let err = batch.step(&hold, &mut obs).unwrap_err();
     assert!(matches!(err, BatchError::Env { index: 1, .. }), "{err}");
 }
+
+/// Helpers that went back to the pool between steps (a pause longer than they wait) are
+/// called again, and the crew still steps exactly as one thread does; a batch whose size is
+/// not a multiple of its parts covers every environment.
+#[test]
+fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
+    let params = FamilyParams {
+        n_ships: 4,
+        ..FamilyParams::default()
+    };
+    let source = ScenarioSource::parse("mixed", &params).unwrap();
+    let n = 61;
+    let make = |threads| {
+        let cfg = config(ActionKind::Continuous);
+        let mut b = Batch::new(
+            n,
+            cfg,
+            ShieldConfig::default(),
+            source.clone(),
+            Autoreset::SameStep,
+            threads,
+        )
+        .unwrap();
+        let mut obs = vec![0.0f32; n * b.observation_len()];
+        let seeds: Vec<Option<u64>> = (0..n as u64).map(|i| Some(40 + i)).collect();
+        b.reset(&seeds, &mut obs).unwrap();
+        (b, obs)
+    };
+    let (mut crew, mut obs_crew) = make(3);
+    let (mut serial, mut obs_serial) = make(1);
+    assert!(crew.parallel() && !serial.parallel());
+    let mut endings = 0;
+    for step in 0..400 {
+        let actions: Vec<Action> = (0..n)
+            .map(|i| action(i, step, ActionKind::Continuous))
+            .collect();
+        if step % 50 == 7 {
+            std::thread::sleep(searoom_sim::batch::HELPER_WAIT * 4);
+        }
+        crew.step(&actions, &mut obs_crew).unwrap();
+        serial.step(&actions, &mut obs_serial).unwrap();
+        assert_eq!(bits(&obs_crew), bits(&obs_serial), "step {step}");
+        assert_eq!(crew.ended(), serial.ended(), "step {step}");
+        endings += crew.ended().iter().filter(|&&e| e).count();
+        assert_eq!(
+            bits(crew.final_obs()),
+            bits(serial.final_obs()),
+            "step {step}"
+        );
+        for i in 0..n {
+            assert_eq!(
+                crew.outcomes()[i],
+                serial.outcomes()[i],
+                "env {i} step {step}"
+            );
+        }
+    }
+    assert!(endings > 0, "the run must cross autoresets");
+    assert_eq!(
+        crew.seeds().collect::<Vec<_>>(),
+        serial.seeds().collect::<Vec<_>>()
+    );
+}
