@@ -1010,7 +1010,7 @@ impl<F: VelocityFilter> Env<F> {
                 radius: target.radius,
             });
             self.roles.push(Some(encounter));
-            if (c.position - own_p).norm() <= range {
+            if (c.position - own_p).norm_squared() <= range * range {
                 self.candidates.push(Candidate::new(
                     c.index,
                     false,
