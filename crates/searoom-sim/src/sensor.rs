@@ -107,11 +107,21 @@ impl Sensor {
     /// A noisy sensor draws the same five numbers per ship every step (dropout, then position
     /// and velocity noise), detected or not, so one ship's fate never shifts another's noise.
     pub fn observe(&mut self, own_position: Vec2, ships: &[Kinematics], out: &mut Vec<Contact>) {
+        self.observe_each(own_position, ships.iter().copied(), out);
+    }
+
+    /// [`Sensor::observe`] over the ships as they come (no buffer of their kinematics).
+    pub fn observe_each(
+        &mut self,
+        own_position: Vec2,
+        ships: impl IntoIterator<Item = Kinematics>,
+        out: &mut Vec<Contact>,
+    ) {
         out.clear();
         let c = self.config;
         let range_sq = c.range.map_or(f64::INFINITY, |r| r * r);
         let noisy = c.is_noisy();
-        for (index, ship) in ships.iter().enumerate() {
+        for (index, ship) in ships.into_iter().enumerate() {
             let mut contact = Contact {
                 index,
                 position: ship.position,

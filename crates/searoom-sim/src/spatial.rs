@@ -115,6 +115,16 @@ impl HashGrid {
         }
     }
 
+    /// [`HashGrid::rebuild`] for `n <= LINEAR_MAX` points, which are not hashed: every query
+    /// reports all of them, so their positions are not needed.
+    pub fn rebuild_linear(&mut self, n: usize) {
+        assert!(
+            n <= LINEAR_MAX && n <= self.capacity,
+            "rebuild_linear takes at most LINEAR_MAX points, within the capacity"
+        );
+        self.len = n;
+    }
+
     /// Calls `f` once for every indexed point that may lie within `radius` of `center`: every
     /// point whose cell meets the square `center +- radius` (a superset of the disc).
     pub fn for_each_candidate(&self, center: Vec2, radius: f64, mut f: impl FnMut(usize)) {

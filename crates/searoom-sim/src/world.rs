@@ -47,7 +47,7 @@ use crate::obstacles::{ObstacleConfig, Obstacles};
 use crate::reach::Reach;
 use crate::scenario::{Bounds, Scenario, ScenarioError};
 use crate::sensor::{Contact, Kinematics, Sensor};
-use crate::spatial::HashGrid;
+use crate::spatial::{HashGrid, LINEAR_MAX};
 use crate::traffic::{BehaviourKind, Context, ShipView, Traffic, TrafficConfig};
 use crate::vessel::{Command, VesselPreset, VesselState};
 
@@ -170,30 +170,6 @@ pub struct PairReport {
     pub risk: bool,
     /// The role held with hysteresis ([`EncounterTracker`]), own ship's point of view.
     pub encounter: Encounter,
-    /// Target position minus own position (m).
-    pub relative: Vec2,
-    /// Own heading (ENU, rad).
-    pub own_heading: f64,
-    /// The target's heading (ENU, rad).
-    pub target_heading: f64,
-}
-
-impl PairReport {
-    /// The target's relative bearing from own bow (degrees, clockwise, `[0, 360)`). Worked
-    /// out on demand: a step needs it only when a role is taken up.
-    pub fn bearing_deg(&self) -> f64 {
-        relative_bearing(Vec2::zeros(), self.own_heading, self.relative).to_degrees()
-    }
-
-    /// The target's heading relative to own heading (degrees, clockwise, `[0, 360)`).
-    pub fn course_difference_deg(&self) -> f64 {
-        course_difference(self.own_heading, self.target_heading).to_degrees()
-    }
-
-    /// The instant's sector classification, whatever the risk (see [`classify_sector`]).
-    pub fn sector(&self, config: &ColregConfig) -> Encounter {
-        classify_sector(self.bearing_deg(), self.course_difference_deg(), config)
-    }
 }
 
 /// The events of one step, in buffers sized when the world was built.
@@ -316,7 +292,6 @@ pub struct World {
     /// Per target: whether it is anchored (kept here, next to the ships, because the behaviour
     /// states are large and every step asks).
     anchored: Vec<bool>,
-    kinematics: Vec<Kinematics>,
     contacts: Vec<Contact>,
     gaps: Vec<(usize, f64)>,
     grid: HashGrid,
@@ -571,7 +546,6 @@ impl World {
             commands,
             deciding,
             anchored,
-            kinematics: Vec::with_capacity(n_targets),
             contacts: Vec::with_capacity(n_targets),
             gaps: Vec::with_capacity(scenario.obstacles.len() + 1),
             grid: HashGrid::new(n, cell),
@@ -592,12 +566,13 @@ impl World {
         }
     }
 
-    /// Velocities over ground for the coming interval, the views and the index.
+    /// Velocities over ground for the coming interval, the views (for the targets that
+    /// decide) and the index. A world whose traffic never decides builds no views, and one
+    /// with few ships no positions (its index scans every ship): both would be written every
+    /// step and read by nothing.
     fn refresh(&mut self) {
         let own_drift = self.disturbance.drift();
         let target_drift = self.target_drift();
-        self.views.clear();
-        self.positions.clear();
         for (i, (ship, water)) in self.ships.iter_mut().zip(&mut self.water).enumerate() {
             water.update(&ship.state);
             ship.velocity = if i == 0 {
@@ -607,14 +582,23 @@ impl World {
             } else {
                 water.velocity + target_drift
             };
-            self.views.push(ShipView {
+        }
+        self.views.clear();
+        if !self.deciding.is_empty() {
+            self.views.extend(self.ships.iter().map(|ship| ShipView {
                 state: ship.state,
                 velocity: ship.velocity,
                 radius: ship.radius,
-            });
-            self.positions.push(ship.state.position);
+            }));
         }
-        self.grid.rebuild(&self.positions);
+        self.positions.clear();
+        if self.ships.len() > LINEAR_MAX {
+            self.positions
+                .extend(self.ships.iter().map(|s| s.state.position));
+            self.grid.rebuild(&self.positions);
+        } else {
+            self.grid.rebuild_linear(self.ships.len());
+        }
         self.own_reach = None;
     }
 
@@ -749,9 +733,6 @@ impl World {
                 dcpa: a.cpa.dcpa,
                 risk: a.risk,
                 encounter,
-                relative: p,
-                own_heading: own.state.heading,
-                target_heading: target.state.heading,
             });
         }
         if !obstacles.is_empty() {
@@ -823,15 +804,12 @@ impl World {
         events.out_of_bounds = self.bounds.is_some_and(|b| !b.contains(own.state.position));
         events.time_limit = self.step >= self.limit_steps;
 
-        self.kinematics.clear();
-        self.kinematics
-            .extend(self.ships[1..].iter().map(|s| Kinematics {
+        self.sensor.observe_each(
+            self.ships[0].state.position,
+            self.ships[1..].iter().map(|s| Kinematics {
                 position: s.state.position,
                 velocity: s.velocity,
-            }));
-        self.sensor.observe(
-            self.ships[0].state.position,
-            &self.kinematics,
+            }),
             &mut self.contacts,
         );
     }
@@ -839,6 +817,30 @@ impl World {
     /// The events of the last step (of the initial state before the first step).
     pub fn events(&self) -> &StepEvents {
         &self.events
+    }
+
+    /// Target `target`'s relative bearing from own bow now (degrees, clockwise, `[0, 360)`),
+    /// as [`crate::colreg::assess`] gives it. Worked out on demand: a step needs it only when
+    /// a role is taken up, so [`PairReport`] does not carry it.
+    pub fn bearing_deg(&self, target: usize) -> f64 {
+        let (own, t) = (&self.ships[0], &self.ships[target + 1]);
+        relative_bearing(own.state.position, own.state.heading, t.state.position).to_degrees()
+    }
+
+    /// Target `target`'s heading relative to own heading now (degrees, clockwise, `[0, 360)`).
+    pub fn course_difference_deg(&self, target: usize) -> f64 {
+        let (own, t) = (&self.ships[0], &self.ships[target + 1]);
+        course_difference(own.state.heading, t.state.heading).to_degrees()
+    }
+
+    /// The sector classification of target `target` now, whatever the risk (see
+    /// [`classify_sector`]).
+    pub fn sector(&self, target: usize) -> Encounter {
+        classify_sector(
+            self.bearing_deg(target),
+            self.course_difference_deg(target),
+            &self.colreg,
+        )
     }
 
     /// The pairs of [`StepEvents::pairs`] as they were before the last step (empty before the

@@ -490,9 +490,9 @@ fn pair_cpa_matches_the_geometry_of_the_true_states() {
                 velocity: s.velocity,
             };
             let a = assess(&pose(own), &pose(t), w.colreg());
-            assert_eq!(pr.bearing_deg(), a.bearing_deg);
-            assert_eq!(pr.course_difference_deg(), a.course_difference_deg);
-            assert_eq!(pr.sector(w.colreg()), a.sector);
+            assert_eq!(w.bearing_deg(i), a.bearing_deg);
+            assert_eq!(w.course_difference_deg(i), a.course_difference_deg);
+            assert_eq!(w.sector(i), a.sector);
         }
     }
 }
