@@ -529,12 +529,13 @@ impl Batch {
         }
         // Cleared by a step that returns: a panic inside leaves the flag set.
         self.poisoned = true;
-        for part in &mut self.parts {
-            let len = part.slots.len();
-            part.actions
-                .copy_from_slice(&actions[part.base..part.base + len]);
-        }
         if self.parallel() {
+            // Helpers cannot borrow the caller's actions: each part gets a copy.
+            for part in &mut self.parts {
+                let len = part.slots.len();
+                part.actions
+                    .copy_from_slice(&actions[part.base..part.base + len]);
+            }
             let crew = crew_for(&mut self.crew, self.threads, self.parts.len())?;
             crew.step(&mut self.parts)?;
             for part in &self.parts {
@@ -543,9 +544,9 @@ impl Batch {
             }
         } else {
             let mut rows = obs_out.chunks_mut(self.per_part * self.obs_len);
-            for part in &mut self.parts {
+            for (part, acts) in self.parts.iter_mut().zip(actions.chunks(self.per_part)) {
                 let obs = rows.next().expect("one chunk per part");
-                part.run(Some(obs));
+                part.run(Some((acts, obs)));
                 std::mem::replace(&mut part.result, Ok(()))?;
             }
         }
@@ -604,10 +605,11 @@ fn slot_work(slot: &Slot) -> usize {
 }
 
 impl Part {
-    /// Steps every environment of the part with its `actions`, writing the observations into
-    /// `obs_out` (`len x obs_len`) or, for a crew step (`None`), into the part's own buffer;
-    /// the first error stops the part and is kept in `result`.
-    fn run(&mut self, obs_out: Option<&mut [f32]>) {
+    /// Steps every environment of the part with the caller's actions, writing the
+    /// observations into the caller's rows (`len x obs_len`), or for a crew step (`None`) with
+    /// its own copy of the actions into its own buffer; the first error stops the part and is
+    /// kept in `result`.
+    fn run(&mut self, caller: Option<(&[Action], &mut [f32])>) {
         let Self {
             base,
             slots,
@@ -621,7 +623,11 @@ impl Part {
             obs_len,
             result,
         } = self;
-        let rows = obs_out.unwrap_or(obs).chunks_exact_mut(*obs_len);
+        let (actions, obs) = match caller {
+            Some((a, o)) => (a, o),
+            None => (&actions[..], &mut obs[..]),
+        };
+        let rows = obs.chunks_exact_mut(*obs_len);
         let final_rows = final_obs.chunks_exact_mut(*obs_len);
         for (k, ((((slot, &a), row), fin), (out, end))) in slots
             .iter_mut()

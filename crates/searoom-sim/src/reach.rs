@@ -43,7 +43,30 @@ pub struct Reach {
     speed_hi: f64,
     delta_lo: f64,
     delta_hi: f64,
-    con: [[f64; 3]; N_CON],
+    /// The constraints' parameters (see [`Reach::constraints`]): kept as five numbers rather
+    /// than the 24 of the matrix, since a world keeps its own ship's reach every step.
+    k: f64,
+    r1_lo: f64,
+    r1_hi: f64,
+    c_r: f64,
+    c_d: f64,
+}
+
+/// Half-planes `a r1 + b r2 <= c` on the yaw rates at the middle and the end of the interval:
+/// the interval `[r1_lo, r1_hi]`, the rate limit on r2, and the second half's rudder at its
+/// start and end (`|a r1 + b r2| <= c_d` as two each).
+#[inline]
+fn constraints(k: f64, r1_lo: f64, r1_hi: f64, c_r: f64, c_d: f64) -> [[f64; 3]; N_CON] {
+    [
+        [1.0, 0.0, r1_hi],
+        [-1.0, 0.0, -r1_lo],
+        [0.0, 1.0, c_r],
+        [0.0, -1.0, c_r],
+        [1.0 - k, k, c_d],
+        [k - 1.0, -k, c_d],
+        [-k, k + 1.0, c_d],
+        [k, -k - 1.0, c_d],
+    ]
 }
 
 impl Reach {
@@ -74,18 +97,7 @@ impl Reach {
         let r1_lo = (-c_r)
             .max((-c_d - (1.0 - k) * r0) / k)
             .max((k * r0 - c_d) / (k + 1.0));
-        // Half-planes a r1 + b r2 <= c: that interval, the rate limit on r2, and the second
-        // half's rudder at its start and end (|a r1 + b r2| <= c_d as two each).
-        let con: [[f64; 3]; N_CON] = [
-            [1.0, 0.0, r1_hi],
-            [-1.0, 0.0, -r1_lo],
-            [0.0, 1.0, c_r],
-            [0.0, -1.0, c_r],
-            [1.0 - k, k, c_d],
-            [k - 1.0, -k, c_d],
-            [-k, k + 1.0, c_d],
-            [k, -k - 1.0, c_d],
-        ];
+        let con = constraints(k, r1_lo, r1_hi, c_r, c_d);
         let delta = |r1: f64, r2: f64| 0.5 * h * (r0 + 2.0 * r1 + r2);
         // Holding the present rate is always admissible.
         let (mut delta_lo, mut delta_hi) = (delta(r0, r0), delta(r0, r0));
@@ -116,7 +128,11 @@ impl Reach {
             speed_hi,
             delta_lo,
             delta_hi,
-            con,
+            k,
+            r1_lo,
+            r1_hi,
+            c_r,
+            c_d,
         })
     }
 
@@ -186,7 +202,8 @@ impl Reach {
         // On the line of fixed heading change, r1 = m - r2 / 2.
         let m = 0.5 * (2.0 * delta / h - r0);
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        for &[a, b, c] in &self.con {
+        let con = constraints(self.k, self.r1_lo, self.r1_hi, self.c_r, self.c_d);
+        for &[a, b, c] in &con {
             let coef = b - 0.5 * a;
             let rhs = c - a * m;
             if coef > 1e-12 {
