@@ -640,9 +640,9 @@ impl VelocityObstacle {
         }
     }
 
-    /// [`VelocityObstacle::new`] written straight into `out`: the same checks and the same
-    /// obstacle, without moving a few hundred bytes through a `Result` (a shield builds one per
-    /// contact per step).
+    /// [`VelocityObstacle::new`] written straight into `out`: the same obstacle, without moving
+    /// a few hundred bytes through a `Result` (a shield builds one per contact per step). It
+    /// checks every input for every kind (a VO's `v_r` too).
     pub fn push_new(
         out: &mut Vec<Self>,
         kind: ConeKind,
