@@ -285,13 +285,8 @@ pub struct World {
     // Per-step buffers.
     views: Vec<ShipView>,
     positions: Vec<Vec2>,
-    /// Per target: its command for the coming interval (fixed ones set once, at the start).
-    commands: Vec<Command>,
     /// The targets that decide their command each step.
     deciding: Vec<usize>,
-    /// Per target: whether it is anchored (kept here, next to the ships, because the behaviour
-    /// states are large and every step asks).
-    anchored: Vec<bool>,
     contacts: Vec<Contact>,
     gaps: Vec<(usize, f64)>,
     grid: HashGrid,
@@ -299,12 +294,13 @@ pub struct World {
     /// Own ship's reachable set for the coming interval once [`World::own_vcs_kept`] has built
     /// it, for the next step's dynamics.
     own_reach: Option<Reach>,
-    /// Per ship: the heading's unit vector and the velocity through the water, reused while a
-    /// ship holds heading and speed (most targets, most steps).
+    /// Per ship, what every step reads besides the ship itself, in one buffer (each separate
+    /// buffer costs a cache miss per step once many worlds share the caches).
     water: Vec<Water>,
 }
 
-/// A ship's heading and speed at the last refresh, with what they give.
+/// Per ship: its heading and speed at the last refresh with what they give (reused while it
+/// holds them: most targets, most steps), whether it is anchored and its command.
 #[derive(Debug, Clone, Copy)]
 struct Water {
     heading: f64,
@@ -313,6 +309,10 @@ struct Water {
     unit: Vec2,
     /// `unit(heading) * speed`.
     velocity: Vec2,
+    /// A target that stays where it is.
+    anchored: bool,
+    /// A target's command for the coming interval (a fixed one is set once, at the start).
+    command: Command,
 }
 
 impl Water {
@@ -321,6 +321,11 @@ impl Water {
         speed: f64::NAN,
         unit: Vec2::new(f64::NAN, f64::NAN),
         velocity: Vec2::new(f64::NAN, f64::NAN),
+        anchored: false,
+        command: Command {
+            speed: 0.0,
+            heading: 0.0,
+        },
     };
 
     fn update(&mut self, s: &VesselState) {
@@ -512,18 +517,19 @@ impl World {
             .max(4.0 * max_radius)
             .max(1.0);
         let limit_steps = ((scenario.time_limit / scenario.dt) - 1e-9).ceil().max(1.0) as u64;
-        let commands: Vec<Command> = (0..n_targets)
-            .map(|t| {
-                traffic.fixed_command(t).unwrap_or(Command {
-                    speed: 0.0,
-                    heading: 0.0,
-                })
+        let water = (0..n)
+            .map(|i| match i.checked_sub(1) {
+                None => Water::UNSET,
+                Some(t) => Water {
+                    anchored: traffic.is_anchored(t),
+                    command: traffic.fixed_command(t).unwrap_or(Water::UNSET.command),
+                    ..Water::UNSET
+                },
             })
             .collect();
         let deciding = (0..n_targets)
             .filter(|&t| traffic.fixed_command(t).is_none())
             .collect();
-        let anchored = (0..n_targets).map(|t| traffic.is_anchored(t)).collect();
         let mut world = Self {
             config,
             colreg: scenario.colreg,
@@ -543,15 +549,13 @@ impl World {
             obstacles,
             views: Vec::with_capacity(n),
             positions: Vec::with_capacity(n),
-            commands,
             deciding,
-            anchored,
             contacts: Vec::with_capacity(n_targets),
             gaps: Vec::with_capacity(scenario.obstacles.len() + 1),
             grid: HashGrid::new(n, cell),
             max_radius,
             own_reach: None,
-            water: vec![Water::UNSET; n],
+            water,
         };
         world.refresh();
         world.evaluate(0.0);
@@ -577,7 +581,7 @@ impl World {
             water.update(&ship.state);
             ship.velocity = if i == 0 {
                 water.velocity + own_drift
-            } else if self.anchored[i - 1] {
+            } else if water.anchored {
                 Vec2::zeros()
             } else {
                 water.velocity + target_drift
@@ -613,7 +617,7 @@ impl World {
             dt: self.dt,
         };
         for &t in &self.deciding {
-            self.commands[t] = self.traffic.decide(
+            self.water[t + 1].command = self.traffic.decide(
                 t,
                 t + 1,
                 &self.views,
@@ -634,20 +638,15 @@ impl World {
             own_drift,
             self.own_reach.as_ref(),
         );
-        for (t, ((ship, water), &anchored)) in self.ships[1..]
-            .iter_mut()
-            .zip(&self.water[1..])
-            .zip(&self.anchored)
-            .enumerate()
-        {
-            if anchored {
+        for (ship, water) in self.ships[1..].iter_mut().zip(&self.water[1..]) {
+            if water.anchored {
                 continue;
             }
             ship.state = advance_ship(
                 &ship.preset,
                 &ship.state,
                 water.velocity,
-                &self.commands[t],
+                &water.command,
                 dt,
                 target_drift,
                 None,
