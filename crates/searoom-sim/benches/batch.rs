@@ -50,6 +50,43 @@ fn actions(n: usize, seed: u64) -> Vec<Vec<Action>> {
         .collect()
 }
 
+/// A batch of `n` environments of `ships` targets, reset with seeds `first_seed..`.
+fn ready_batch(
+    n: usize,
+    ships: usize,
+    mode: ShieldMode,
+    threads: usize,
+    first_seed: u64,
+) -> (Batch, Vec<f32>) {
+    let mut batch = Batch::new(
+        n,
+        EnvConfig::default(),
+        shield(mode),
+        source(ships),
+        Autoreset::NextStep,
+        threads,
+    )
+    .expect("valid batch");
+    let mut obs = vec![0.0f32; n * batch.observation_len()];
+    let seeds: Vec<Option<u64>> = (first_seed..first_seed + n as u64).map(Some).collect();
+    batch.reset(&seeds, &mut obs).expect("valid reset");
+    (batch, obs)
+}
+
+/// Steps through the action sets in turn, one per iteration.
+fn step_through(
+    b: &mut criterion::Bencher<'_>,
+    batch: &mut Batch,
+    pool: &[Vec<Action>],
+    obs: &mut [f32],
+) {
+    let mut k = 0;
+    b.iter(|| {
+        k += 1;
+        black_box(batch.step(&pool[k % pool.len()], obs)).expect("step");
+    });
+}
+
 fn bench_batch_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("batch_step");
     group
@@ -59,27 +96,12 @@ fn bench_batch_step(c: &mut Criterion) {
     for mode in [ShieldMode::Off, ShieldMode::Hivo] {
         for ships in [0, 8, 64] {
             for n in [1, 16, 64, 256, 1024] {
-                let mut batch = Batch::new(
-                    n,
-                    EnvConfig::default(),
-                    shield(mode),
-                    source(ships),
-                    Autoreset::NextStep,
-                    0,
-                )
-                .expect("valid batch");
-                let mut obs = vec![0.0f32; n * batch.observation_len()];
-                let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
-                batch.reset(&seeds, &mut obs).expect("valid reset");
+                let (mut batch, mut obs) = ready_batch(n, ships, mode, 0, 0);
                 let pool = actions(n, 7);
                 let name = format!("{mode:?}_{ships}ships").to_lowercase();
                 group.throughput(Throughput::Elements(n as u64));
-                let mut k = 0;
                 group.bench_function(BenchmarkId::new(name, n), |b| {
-                    b.iter(|| {
-                        k += 1;
-                        black_box(batch.step(&pool[k % pool.len()], &mut obs)).expect("step");
-                    });
+                    step_through(b, &mut batch, &pool, &mut obs);
                 });
             }
         }
@@ -96,25 +118,11 @@ fn bench_ship_scaling(c: &mut Criterion) {
     for mode in [ShieldMode::Off, ShieldMode::Hivo] {
         for ships in [1, 8, 32, 128, 512, 1000] {
             // One environment, serial: the per-step cost in the number of ships.
-            let mut batch = Batch::new(
-                1,
-                EnvConfig::default(),
-                shield(mode),
-                source(ships),
-                Autoreset::NextStep,
-                1,
-            )
-            .expect("valid batch");
-            let mut obs = vec![0.0f32; batch.observation_len()];
-            batch.reset(&[Some(3)], &mut obs).expect("valid reset");
+            let (mut batch, mut obs) = ready_batch(1, ships, mode, 1, 3);
             let pool = actions(1, 9);
             let name = format!("{mode:?}").to_lowercase();
-            let mut k = 0;
             group.bench_function(BenchmarkId::new(name, ships), |b| {
-                b.iter(|| {
-                    k += 1;
-                    black_box(batch.step(&pool[k % pool.len()], &mut obs)).expect("step");
-                });
+                step_through(b, &mut batch, &pool, &mut obs);
             });
         }
     }

@@ -219,7 +219,6 @@ pub struct Batch {
     num_envs: usize,
     /// Environments per part (the last part may hold fewer).
     per_part: usize,
-    source: Arc<ScenarioSource>,
     autoreset: Autoreset,
     kind: ActionKind,
     obs_len: usize,
@@ -306,7 +305,6 @@ impl Batch {
             parts,
             num_envs,
             per_part,
-            source,
             autoreset,
             kind,
             obs_len,
@@ -361,6 +359,11 @@ impl Batch {
             .get(index % self.per_part)
     }
 
+    fn slot_mut(&mut self, index: usize) -> Option<&mut Slot> {
+        let per = self.per_part;
+        self.parts.get_mut(index / per)?.slots.get_mut(index % per)
+    }
+
     fn slots(&self) -> impl Iterator<Item = &Slot> {
         self.parts.iter().flat_map(|p| p.slots.iter())
     }
@@ -380,21 +383,16 @@ impl Batch {
     /// is an error for the caller and poisons the batch.
     #[doc(hidden)]
     pub fn inject_panic(&mut self, index: usize) {
-        let per = self.per_part;
-        if let Some(slot) = self
-            .parts
-            .get_mut(index / per)
-            .and_then(|p| p.slots.get_mut(index % per))
-        {
+        if let Some(slot) = self.slot_mut(index) {
             slot.panic_next = true;
         }
     }
 
     /// Replaces the scenario source; it applies from the next reset of each environment.
     pub fn set_source(&mut self, source: ScenarioSource) {
-        self.source = Arc::new(source);
+        let source = Arc::new(source);
         for part in &mut self.parts {
-            part.source = Arc::clone(&self.source);
+            part.source = Arc::clone(&source);
         }
     }
 

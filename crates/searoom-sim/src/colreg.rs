@@ -249,11 +249,7 @@ impl Assessment {
 
 /// Assesses the pair (own ship, target) at this instant.
 pub fn assess(own: &Pose, target: &Pose, config: &ColregConfig) -> Assessment {
-    let p = target.position - own.position;
-    let v = own.velocity - target.velocity;
-    let cpa = cpa_unchecked(p, v);
-    let moving = v.norm_squared() > REL_SPEED_SQ_EPS;
-    let risk = moving && cpa.tcpa >= 0.0 && cpa.tcpa <= config.t_max && cpa.dcpa <= config.d_min;
+    let (p, cpa, risk) = risk_gate(own, target, config);
     let bearing_deg = relative_bearing(own.position, own.heading, target.position).to_degrees();
     let course_difference_deg = course_difference(own.heading, target.heading).to_degrees();
     Assessment {
@@ -266,6 +262,16 @@ pub fn assess(own: &Pose, target: &Pose, config: &ColregConfig) -> Assessment {
     }
 }
 
+/// The relative position, the CPA and whether the risk gate holds.
+fn risk_gate(own: &Pose, target: &Pose, config: &ColregConfig) -> (Vec2, Cpa, bool) {
+    let p = target.position - own.position;
+    let v = own.velocity - target.velocity;
+    let cpa = cpa_unchecked(p, v);
+    let moving = v.norm_squared() > REL_SPEED_SQ_EPS;
+    let risk = moving && cpa.tcpa >= 0.0 && cpa.tcpa <= config.t_max && cpa.dcpa <= config.d_min;
+    (p, cpa, risk)
+}
+
 /// [`assess`] as an [`EncounterTracker`] needs it: the bearing, course difference and sector
 /// (an arctangent) are worked out only when there is risk and `role_held` is false, the one
 /// case the tracker reads them; otherwise they are NaN, NaN and [`Encounter::None`].
@@ -275,11 +281,7 @@ pub fn assess_for_tracker(
     config: &ColregConfig,
     role_held: bool,
 ) -> Assessment {
-    let p = target.position - own.position;
-    let v = own.velocity - target.velocity;
-    let cpa = cpa_unchecked(p, v);
-    let moving = v.norm_squared() > REL_SPEED_SQ_EPS;
-    let risk = moving && cpa.tcpa >= 0.0 && cpa.tcpa <= config.t_max && cpa.dcpa <= config.d_min;
+    let (p, cpa, risk) = risk_gate(own, target, config);
     if risk && !role_held {
         return assess(own, target, config);
     }

@@ -699,9 +699,16 @@ impl World {
                 index: i,
                 id: target.id,
             };
-            let p = target.state.position - own.state.position;
+            let target_pose = Pose {
+                position: target.state.position,
+                heading: target.state.heading,
+                velocity: target.velocity,
+            };
+            let role_held = trackers[i].role() != Encounter::None;
+            let a = assess_for_tracker(&own_pose, &target_pose, colreg, role_held);
+            // The assessment's range is this pair's centre distance: one root per pair.
+            let distance = a.range;
             let v = own.velocity - target.velocity;
-            let distance = p.norm();
             let r_or = own.radius + target.radius;
             if distance < r_or {
                 events.collisions.push(Collision { other, distance });
@@ -716,13 +723,6 @@ impl World {
                     });
                 }
             }
-            let target_pose = Pose {
-                position: target.state.position,
-                heading: target.state.heading,
-                velocity: target.velocity,
-            };
-            let role_held = trackers[i].role() != Encounter::None;
-            let a = assess_for_tracker(&own_pose, &target_pose, colreg, role_held);
             let encounter = trackers[i].update(&a, colreg, dt);
             events.pairs.push(PairReport {
                 index: i,
