@@ -15,7 +15,7 @@ use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use searoom_sim::{
     Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
-    Outcomes, RewardTerms, ScenarioSource, ShieldConfig, StepOutcome,
+    RewardTerms, ScenarioSource, ShieldConfig, StepOutcome,
 };
 
 use crate::convert::describe;
@@ -452,7 +452,7 @@ fn read_actions(obj: &Bound<'_, PyAny>, kind: ActionKind, out: &mut [Action]) ->
 }
 
 /// One value per environment, `zero` where it did not step.
-fn column<T: Copy>(outs: Outcomes<'_>, f: impl Fn(&StepOutcome) -> T, zero: T) -> Vec<T> {
+fn column<T: Copy>(outs: &[Option<StepOutcome>], f: impl Fn(&StepOutcome) -> T, zero: T) -> Vec<T> {
     outs.iter().map(|o| o.as_ref().map_or(zero, &f)).collect()
 }
 
@@ -499,7 +499,7 @@ struct Columns {
 }
 
 impl Columns {
-    fn new(outs: Outcomes<'_>, mask: &[bool]) -> Self {
+    fn new(outs: &[Option<StepOutcome>], mask: &[bool]) -> Self {
         let n = outs.len();
         let mut c = Self {
             terms: std::array::from_fn(|_| vec![0.0; n]),
@@ -569,7 +569,11 @@ impl Columns {
 
 /// The single environment's info keys batched over the environments of `mask` (see
 /// `PyBatch::gym_infos`); an empty dict when the mask is empty.
-fn gym_info<'py>(py: Python<'py>, outs: Outcomes<'_>, mask: &[bool]) -> Result<Bound<'py, PyDict>> {
+fn gym_info<'py>(
+    py: Python<'py>,
+    outs: &[Option<StepOutcome>],
+    mask: &[bool],
+) -> Result<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     if !mask.iter().any(|&m| m) {
         return Ok(d);

@@ -5,13 +5,17 @@
 //! writes the N observations into one contiguous `N x obs_len` buffer given by the caller; the
 //! per-environment results stay in [`Batch::outcomes`] and [`Batch::ended`].
 //!
-//! The environments live in a few contiguous parts (four per thread). Above a work threshold a
-//! step runs on a crew: the calling thread and `threads - 1` helpers from a rayon pool claim
-//! parts, each thread its own parts first (they stay warm in its core's cache), then any left.
-//! Helpers keep waiting for the next step for [`HELPER_WAIT`] before they return to the pool:
-//! waking a sleeping thread costs tens of microseconds on a virtual machine, as much as
-//! stepping a dozen environments, and a caller that stepped every part itself never waits for
-//! one. Below the threshold the caller steps every part alone.
+//! Above a work threshold a step runs on a crew: the calling thread and `threads - 1` helpers
+//! from a rayon pool. Each thread has a home, a contiguous run of environments that stays warm
+//! in its core's cache; it claims runs of a few environments from the front of its home, and
+//! when that is empty from the back of the others', so that the threads finish together.
+//! Every thread writes its environments' observations, outcomes and flags straight into the
+//! batch's buffers and the caller's observation buffer (raw views that the step keeps
+//! borrowed; each index is claimed by one thread). Helpers keep waiting for the next step for
+//! [`HELPER_WAIT`] before they return to the pool: waking a sleeping thread costs tens of
+//! microseconds on a virtual machine, as much as stepping a dozen environments, and a caller
+//! that stepped every environment itself never waits for one. Below the threshold the caller
+//! steps every environment alone.
 //!
 //! Autoreset follows Gymnasium's modes ([`Autoreset`]). Episode seeds: environment `i` of
 //! `reset(seed)` gets `seed + i`; an autoreset, or a reset naming no seed, continues the
@@ -102,15 +106,16 @@ fn argument(field: &'static str, reason: impl Into<String>) -> BatchError {
 pub const MAX_ENVS: usize = 1 << 16;
 
 /// Batches with less work than this (environments times ships and obstacles, about a
-/// quarter of a microsecond each) step serially: below it handing parts to a helper costs
-/// more than it saves. Measured on 2 cores: with 8 ships and HIVO two threads break even at 8
-/// environments (72) and win 1.4 times at 16; with one ship and no shield they lose at 16
+/// quarter of a microsecond each) step serially: below it handing environments to a helper
+/// costs more than it saves. Measured on 2 cores: with 8 ships and HIVO two threads break even
+/// at 8 environments (72) and win 1.4 times at 16; with one ship and no shield they lose at 16
 /// environments (32) and win 1.2 times at 64 (128).
 const PARALLEL_WORK: usize = 128;
 
-/// Parts per thread: enough to even out environments that reset or turn, few enough that a
-/// part stays with one core.
-const PARTS_PER_THREAD: usize = 4;
+/// Largest run of environments a thread claims at once: small enough that the last runs of a
+/// step even out between the threads (a run of 8 ships and HIVO takes about 8 us), large
+/// enough that claiming costs nothing beside stepping.
+const MAX_CHUNK: usize = 4;
 
 /// How long an idle helper waits for the next step before it returns to the pool. Longer than
 /// the gap between steps of a training loop that steps, reads and acts in Python; short enough
@@ -130,100 +135,17 @@ struct Slot {
     panic_next: bool,
 }
 
-/// A contiguous run of environments with its own buffers, stepped by one thread at a time.
-#[derive(Debug)]
-struct Part {
-    /// Batch index of the first environment.
-    base: usize,
-    slots: Vec<Slot>,
-    actions: Vec<Action>,
-    /// Observations written on a crew step (copied into the caller's buffer after it).
-    obs: Vec<f32>,
-    final_obs: Vec<f32>,
-    outcomes: Vec<Option<StepOutcome>>,
-    ended: Vec<bool>,
-    source: Arc<ScenarioSource>,
-    autoreset: Autoreset,
-    obs_len: usize,
-    result: Result<(), BatchError>,
-}
-
-/// The last step's outcomes of a batch, in environment order.
-#[derive(Debug, Clone, Copy)]
-pub struct Outcomes<'a> {
-    parts: &'a [Part],
-    len: usize,
-}
-
-impl<'a> Outcomes<'a> {
-    /// Number of environments.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// Whether the batch is empty (never: a batch holds at least one environment).
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    /// The outcome of environment `index` (`None` outside the batch, or where it did not step).
-    pub fn get(&self, index: usize) -> Option<&'a StepOutcome> {
-        let per = self.parts.first()?.slots.len();
-        let part = self.parts.get(index / per)?;
-        part.outcomes.get(index % per)?.as_ref()
-    }
-
-    /// Every environment's outcome in order.
-    pub fn iter(&self) -> impl ExactSizeIterator<Item = &'a Option<StepOutcome>> + Clone + 'a {
-        OutcomeIter {
-            inner: self.parts.iter().flat_map(|p| p.outcomes.iter()),
-            left: self.len,
-        }
-    }
-}
-
-impl<'a> std::ops::Index<usize> for Outcomes<'a> {
-    type Output = Option<StepOutcome>;
-
-    fn index(&self, index: usize) -> &Option<StepOutcome> {
-        let per = self.parts[0].slots.len();
-        &self.parts[index / per].outcomes[index % per]
-    }
-}
-
-#[derive(Clone)]
-struct OutcomeIter<I> {
-    inner: I,
-    left: usize,
-}
-
-impl<'a, I: Iterator<Item = &'a Option<StepOutcome>>> Iterator for OutcomeIter<I> {
-    type Item = &'a Option<StepOutcome>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        let x = self.inner.next()?;
-        self.left -= 1;
-        Some(x)
-    }
-
-    fn size_hint(&self) -> (usize, Option<usize>) {
-        (self.left, Some(self.left))
-    }
-}
-
-impl<'a, I: Iterator<Item = &'a Option<StepOutcome>>> ExactSizeIterator for OutcomeIter<I> {}
-
 /// N environments with contiguous outputs (see the module docs).
 pub struct Batch {
-    parts: Vec<Part>,
+    slots: Vec<Slot>,
+    outcomes: Vec<Option<StepOutcome>>,
+    ended: Vec<bool>,
+    final_obs: Vec<f32>,
+    source: ScenarioSource,
     num_envs: usize,
-    /// Environments per part (the last part may hold fewer).
-    per_part: usize,
     autoreset: Autoreset,
     kind: ActionKind,
     obs_len: usize,
-    ended: Vec<bool>,
-    final_obs: Vec<f32>,
     work_per_env: usize,
     threads: usize,
     crew: Option<Crew>,
@@ -280,36 +202,16 @@ impl Batch {
             pending_reset: false,
             panic_next: false,
         };
-        let source = Arc::new(source);
-        let per_part = num_envs.div_ceil(threads * PARTS_PER_THREAD);
-        let parts = (0..num_envs)
-            .step_by(per_part)
-            .map(|base| {
-                let len = per_part.min(num_envs - base);
-                Part {
-                    base,
-                    slots: vec![slot.clone(); len],
-                    actions: vec![Action::Discrete(0); len],
-                    obs: vec![0.0; len * obs_len],
-                    final_obs: vec![0.0; len * obs_len],
-                    outcomes: vec![None; len],
-                    ended: vec![false; len],
-                    source: Arc::clone(&source),
-                    autoreset,
-                    obs_len,
-                    result: Ok(()),
-                }
-            })
-            .collect();
         Ok(Self {
-            parts,
+            slots: vec![slot; num_envs],
+            outcomes: vec![None; num_envs],
+            ended: vec![false; num_envs],
+            final_obs: vec![0.0; num_envs * obs_len],
+            source,
             num_envs,
-            per_part,
             autoreset,
             kind,
             obs_len,
-            ended: vec![false; num_envs],
-            final_obs: vec![0.0; num_envs * obs_len],
             work_per_env: 1,
             threads,
             crew: None,
@@ -343,39 +245,20 @@ impl Batch {
         self.threads
     }
 
-    /// Whether steps run on the crew (the work threshold is met, there are two threads or
-    /// more and two parts or more); the work estimate is the largest world met since the batch
-    /// was built.
+    /// Whether steps run on the crew (the work threshold is met and there are two threads
+    /// or more); the work estimate is the largest world met since the batch was built.
     pub fn parallel(&self) -> bool {
-        self.num_envs * self.work_per_env >= PARALLEL_WORK
-            && self.threads > 1
-            && self.parts.len() > 1
-    }
-
-    fn slot(&self, index: usize) -> Option<&Slot> {
-        self.parts
-            .get(index / self.per_part)?
-            .slots
-            .get(index % self.per_part)
-    }
-
-    fn slot_mut(&mut self, index: usize) -> Option<&mut Slot> {
-        let per = self.per_part;
-        self.parts.get_mut(index / per)?.slots.get_mut(index % per)
-    }
-
-    fn slots(&self) -> impl Iterator<Item = &Slot> {
-        self.parts.iter().flat_map(|p| p.slots.iter())
+        self.num_envs * self.work_per_env >= PARALLEL_WORK && self.threads > 1 && self.num_envs > 1
     }
 
     /// Environment `index`.
     pub fn env(&self, index: usize) -> Option<&Env<Shield>> {
-        self.slot(index).map(|s| &s.env)
+        self.slots.get(index).map(|s| &s.env)
     }
 
     /// Seed of each environment's present (or last) episode.
     pub fn seeds(&self) -> impl Iterator<Item = u64> + '_ {
-        self.slots().map(|s| s.seed)
+        self.slots.iter().map(|s| s.seed)
     }
 
     /// Makes the next step of environment `index` panic inside the step (on a helper when
@@ -383,26 +266,20 @@ impl Batch {
     /// is an error for the caller and poisons the batch.
     #[doc(hidden)]
     pub fn inject_panic(&mut self, index: usize) {
-        if let Some(slot) = self.slot_mut(index) {
+        if let Some(slot) = self.slots.get_mut(index) {
             slot.panic_next = true;
         }
     }
 
     /// Replaces the scenario source; it applies from the next reset of each environment.
     pub fn set_source(&mut self, source: ScenarioSource) {
-        let source = Arc::new(source);
-        for part in &mut self.parts {
-            part.source = Arc::clone(&source);
-        }
+        self.source = source;
     }
 
     /// The last step's result of each environment: `None` where it did not step (reset by
     /// [`Autoreset::NextStep`]: reward 0, both flags false) or since a reset.
-    pub fn outcomes(&self) -> Outcomes<'_> {
-        Outcomes {
-            parts: &self.parts,
-            len: self.num_envs,
-        }
+    pub fn outcomes(&self) -> &[Option<StepOutcome>] {
+        &self.outcomes
     }
 
     /// Which environments ended an episode in the last step.
@@ -464,7 +341,7 @@ impl Batch {
         if self.poisoned && !mask.iter().all(|&m| m) {
             return Err(BatchError::Poisoned);
         }
-        for (index, (slot, &seed)) in self.slots().zip(seeds).enumerate() {
+        for (index, (slot, &seed)) in self.slots.iter().zip(seeds).enumerate() {
             if mask[index] && seed.is_none() && !slot.started {
                 return Err(argument(
                     "seeds",
@@ -473,20 +350,16 @@ impl Batch {
             }
         }
         let mut work = 0;
-        let mut rows = obs_out.chunks_exact_mut(self.obs_len);
-        for part in &mut self.parts {
-            for (k, (slot, row)) in part.slots.iter_mut().zip(rows.by_ref()).enumerate() {
-                let index = part.base + k;
-                if !mask[index] {
-                    continue;
-                }
-                let seed = seeds[index].unwrap_or_else(|| next_episode_seed(slot.seed));
-                start_episode(slot, &part.source, seed, row).map_err(|e| e.at(index))?;
-                work = work.max(slot_work(slot));
-                part.outcomes[k] = None;
-                part.ended[k] = false;
-                self.ended[index] = false;
+        let rows = obs_out.chunks_exact_mut(self.obs_len);
+        for (index, (slot, row)) in self.slots.iter_mut().zip(rows).enumerate() {
+            if !mask[index] {
+                continue;
             }
+            let seed = seeds[index].unwrap_or_else(|| next_episode_seed(slot.seed));
+            start_episode(slot, &self.source, seed, row).map_err(|e| e.at(index))?;
+            work = work.max(slot_work(slot));
+            self.outcomes[index] = None;
+            self.ended[index] = false;
         }
         self.work_per_env = self.work_per_env.max(work);
         Ok(())
@@ -515,7 +388,7 @@ impl Batch {
             ));
         }
         self.check_obs(obs_out)?;
-        for (index, (a, slot)) in actions.iter().zip(self.slots()).enumerate() {
+        for (index, (a, slot)) in actions.iter().zip(&self.slots).enumerate() {
             a.validate(self.kind)
                 .map_err(|error| BatchError::Env { index, error })?;
             if self.autoreset == Autoreset::Disabled && slot.env.is_over() {
@@ -527,37 +400,30 @@ impl Batch {
         }
         // Cleared by a step that returns: a panic inside leaves the flag set.
         self.poisoned = true;
-        if self.parallel() {
-            // Helpers cannot borrow the caller's actions: each part gets a copy.
-            for part in &mut self.parts {
-                let len = part.slots.len();
-                part.actions
-                    .copy_from_slice(&actions[part.base..part.base + len]);
-            }
-            let crew = crew_for(&mut self.crew, self.threads, self.parts.len())?;
-            crew.step(&mut self.parts)?;
-            for part in &self.parts {
-                let rows = part.base * self.obs_len..(part.base + part.slots.len()) * self.obs_len;
-                obs_out[rows].copy_from_slice(&part.obs);
-            }
+        let parallel = self.parallel();
+        let job = Job {
+            slots: self.slots.as_mut_ptr(),
+            outcomes: self.outcomes.as_mut_ptr(),
+            ended: self.ended.as_mut_ptr(),
+            actions: actions.as_ptr(),
+            obs: obs_out.as_mut_ptr(),
+            final_obs: self.final_obs.as_mut_ptr(),
+            obs_len: self.obs_len,
+            source: &self.source,
+            autoreset: self.autoreset,
+        };
+        let failed = if parallel {
+            let crew = crew_for(&mut self.crew, self.threads, n)?;
+            // SAFETY: `job` points into buffers of length `n` (times `obs_len` for the rows)
+            // borrowed by this call, and the crew returns only after every index has been
+            // stepped, each by one thread.
+            unsafe { crew.step(job) }
         } else {
-            let mut rows = obs_out.chunks_mut(self.per_part * self.obs_len);
-            for (part, acts) in self.parts.iter_mut().zip(actions.chunks(self.per_part)) {
-                let obs = rows.next().expect("one chunk per part");
-                part.run(Some((acts, obs)));
-                std::mem::replace(&mut part.result, Ok(()))?;
-            }
-        }
-        for part in &self.parts {
-            let d = self.obs_len;
-            for (k, &e) in part.ended.iter().enumerate() {
-                let index = part.base + k;
-                self.ended[index] = e;
-                if e && self.autoreset == Autoreset::SameStep {
-                    self.final_obs[index * d..(index + 1) * d]
-                        .copy_from_slice(&part.final_obs[k * d..(k + 1) * d]);
-                }
-            }
+            // SAFETY: as above, on this thread alone.
+            unsafe { job.run(0..n) }
+        };
+        if let Some((index, e)) = failed {
+            return Err(e.at(index));
         }
         self.poisoned = false;
         Ok(())
@@ -602,47 +468,61 @@ fn slot_work(slot: &Slot) -> usize {
     })
 }
 
-impl Part {
-    /// Steps every environment of the part with the caller's actions, writing the
-    /// observations into the caller's rows (`len x obs_len`), or for a crew step (`None`) with
-    /// its own copy of the actions into its own buffer; the first error stops the part and is
-    /// kept in `result`.
-    fn run(&mut self, caller: Option<(&[Action], &mut [f32])>) {
-        let Self {
-            base,
-            slots,
-            actions,
-            obs,
-            final_obs,
-            outcomes,
-            ended,
-            source,
-            autoreset,
-            obs_len,
-            result,
-        } = self;
-        let (actions, obs) = match caller {
-            Some((a, o)) => (a, o),
-            None => (&actions[..], &mut obs[..]),
-        };
-        let rows = obs.chunks_exact_mut(*obs_len);
-        let final_rows = final_obs.chunks_exact_mut(*obs_len);
-        for (k, ((((slot, &a), row), fin), (out, end))) in slots
-            .iter_mut()
-            .zip(actions.iter())
-            .zip(rows)
-            .zip(final_rows)
-            .zip(outcomes.iter_mut().zip(ended.iter_mut()))
-            .enumerate()
-        {
-            match step_one(source, *autoreset, slot, a, row, fin) {
-                Ok(r) => (*out, *end) = r,
-                Err(e) => {
-                    *result = Err(e.at(*base + k));
-                    return;
-                }
+/// Raw views of one step's buffers, read and written by the threads of a step: environment
+/// `i`'s slot, outcome, flag, action and rows. Each index is claimed by one thread per step
+/// (see [`Span`]), which alone touches what belongs to it.
+#[derive(Clone, Copy)]
+struct Job {
+    slots: *mut Slot,
+    outcomes: *mut Option<StepOutcome>,
+    ended: *mut bool,
+    actions: *const Action,
+    obs: *mut f32,
+    final_obs: *mut f32,
+    obs_len: usize,
+    source: *const ScenarioSource,
+    autoreset: Autoreset,
+}
+
+// SAFETY: a job only travels to the crew's threads during the step that borrows its buffers,
+// and what it points to is `Send` (slots, outcomes) or plain numbers.
+unsafe impl Send for Job {}
+
+impl Job {
+    /// Steps environments `range`; returns the first error by index (the others still step).
+    ///
+    /// # Safety
+    /// Every index of `range` must be in the buffers and touched by no other thread until
+    /// this returns; the source must not change meanwhile.
+    unsafe fn run(&self, range: std::ops::Range<usize>) -> Option<(usize, SlotError)> {
+        let d = self.obs_len;
+        let mut failed = None;
+        for i in range {
+            // SAFETY: the caller's contract: index `i` and its rows are this thread's alone.
+            let (slot, action, row, final_row, source) = unsafe {
+                (
+                    &mut *self.slots.add(i),
+                    *self.actions.add(i),
+                    std::slice::from_raw_parts_mut(self.obs.add(i * d), d),
+                    std::slice::from_raw_parts_mut(self.final_obs.add(i * d), d),
+                    &*self.source,
+                )
+            };
+            let (outcome, ended) =
+                match step_one(source, self.autoreset, slot, action, row, final_row) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        failed = failed.or(Some((i, e)));
+                        (None, false)
+                    }
+                };
+            // SAFETY: as above.
+            unsafe {
+                *self.outcomes.add(i) = outcome;
+                *self.ended.add(i) = ended;
             }
         }
+        failed
     }
 }
 
@@ -688,45 +568,104 @@ struct Crew {
     shared: Arc<Shared>,
 }
 
+/// The environments of one thread's home, not yet claimed this step: `front..back`, packed in
+/// one word so that a claim from either end is one compare-and-swap. Padded to its own cache
+/// lines, since both threads write it at the end of a step.
+#[repr(align(128))]
+struct Span(AtomicU64);
+
+impl Span {
+    fn pack(front: usize, back: usize) -> u64 {
+        front as u64 | (back as u64) << 32
+    }
+
+    fn unpack(v: u64) -> (usize, usize) {
+        ((v & 0xffff_ffff) as usize, (v >> 32) as usize)
+    }
+
+    /// Claims up to `chunk` environments from the front (`from_back`: the back).
+    fn claim(&self, chunk: usize, from_back: bool) -> Option<std::ops::Range<usize>> {
+        let mut cur = self.0.load(Ordering::Acquire);
+        loop {
+            let (front, back) = Self::unpack(cur);
+            if front >= back {
+                return None;
+            }
+            let (next, claimed) = if from_back {
+                let lo = back.saturating_sub(chunk).max(front);
+                (Self::pack(front, lo), lo..back)
+            } else {
+                let hi = (front + chunk).min(back);
+                (Self::pack(hi, back), front..hi)
+            };
+            match self
+                .0
+                .compare_exchange_weak(cur, next, Ordering::AcqRel, Ordering::Acquire)
+            {
+                Ok(_) => return Some(claimed),
+                Err(v) => cur = v,
+            }
+        }
+    }
+}
+
 /// What the caller and the helpers share during a step.
 struct Shared {
-    /// The parts of the step in progress, moved in by the caller and back out after it.
-    parts: Vec<Mutex<Option<Part>>>,
-    /// Whether part `k` has been taken by a thread this step.
-    claimed: Vec<AtomicBool>,
-    /// Parts stepped this step.
+    /// The step in progress (set before its spans are).
+    job: Mutex<Option<Job>>,
+    /// Each thread's home, a contiguous run of environments (they stay warm in its core's
+    /// cache); a thread done with its own claims from the back of the others'.
+    homes: Vec<(usize, usize)>,
+    spans: Vec<Span>,
+    chunk: usize,
+    /// Environments stepped this step.
     done: AtomicUsize,
-    /// Bumped once per step, after the parts are in place.
+    /// Bumped once per step, after the spans are set.
     generation: AtomicU64,
     /// Helper jobs running (waiting or working).
     helpers: AtomicUsize,
     /// Set when the batch is dropped: helpers return at once.
     closed: AtomicBool,
-    /// The first panic of a part this step, re-raised in the caller.
+    /// The first panic of this step, re-raised in the caller.
     panic: Mutex<Option<Box<dyn std::any::Any + Send>>>,
+    /// The first error of this step by environment index.
+    failed: Mutex<Option<(usize, SlotError)>>,
     threads: usize,
 }
 
 impl Shared {
-    /// Claims and steps parts, `thread`'s own first, until none is left unclaimed.
+    /// Claims and steps environments, `thread`'s home first, until none is left unclaimed.
     fn work(&self, thread: usize) {
-        let n = self.parts.len();
-        let home = (thread * PARTS_PER_THREAD..(thread + 1) * PARTS_PER_THREAD).filter(|&k| k < n);
-        for k in home.chain(0..n) {
-            if self.claimed[k].swap(true, Ordering::AcqRel) {
+        let t = self.threads;
+        let mut order = std::iter::once(thread).chain((1..t).map(|k| (thread + k) % t));
+        let mut home = order.next();
+        while let Some(h) = home {
+            let Some(range) = self.spans[h].claim(self.chunk, h != thread) else {
+                home = order.next();
                 continue;
-            }
-            let taken = lock(&self.parts[k]).take();
-            if let Some(mut part) = taken {
-                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    part.run(None);
-                }));
-                if let Err(payload) = run {
+            };
+            let len = range.len();
+            // A claim made means the step of this job is in progress and lasts until its
+            // environments are counted done below.
+            let job = lock(&self.job).expect("a claimable span has a job");
+            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                // SAFETY: the claimed range is this thread's alone (the spans hand each index
+                // out once per step) and the caller keeps the buffers until it is done.
+                unsafe { job.run(range) }
+            }));
+            match run {
+                Ok(Some((index, e))) => {
+                    let mut failed = lock(&self.failed);
+                    if failed.as_ref().is_none_or(|(i, _)| index < *i) {
+                        *failed = Some((index, e));
+                    }
+                }
+                Ok(None) => {}
+                Err(payload) => {
                     lock(&self.panic).get_or_insert(payload);
                 }
-                *lock(&self.parts[k]) = Some(part);
             }
-            self.done.fetch_add(1, Ordering::AcqRel);
+            self.done.fetch_add(len, Ordering::AcqRel);
         }
     }
 
@@ -752,7 +691,7 @@ impl Shared {
                 } else if since.elapsed() < HELPER_WAIT {
                     std::thread::yield_now();
                 } else {
-                    // The caller steps every part itself if it saw this helper as running.
+                    // The caller steps every environment itself if this helper is gone.
                     self.helpers.fetch_sub(1, Ordering::AcqRel);
                     return;
                 }
@@ -761,49 +700,59 @@ impl Shared {
     }
 }
 
-/// Locks a mutex whose data stays consistent across a panic (parts are put back whole).
+/// Locks a mutex whose data stays consistent across a panic (it holds plain values).
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 impl Crew {
-    fn new(threads: usize, n_parts: usize) -> Result<Self, BatchError> {
+    fn new(threads: usize, num_envs: usize) -> Result<Self, BatchError> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads - 1)
             .thread_name(|i| format!("searoom-batch-{i}"))
             .build()
             .map_err(|e| argument("threads", format!("cannot start the helpers: {e}")))?;
+        let homes = (0..threads)
+            .map(|t| (t * num_envs / threads, (t + 1) * num_envs / threads))
+            .collect();
         Ok(Self {
             pid: std::process::id(),
             pool,
             shared: Arc::new(Shared {
-                parts: (0..n_parts).map(|_| Mutex::new(None)).collect(),
-                claimed: (0..n_parts).map(|_| AtomicBool::new(true)).collect(),
+                job: Mutex::new(None),
+                homes,
+                spans: (0..threads).map(|_| Span(AtomicU64::new(0))).collect(),
+                chunk: (num_envs / (16 * threads)).clamp(1, MAX_CHUNK),
                 done: AtomicUsize::new(0),
                 generation: AtomicU64::new(0),
                 helpers: AtomicUsize::new(0),
                 closed: AtomicBool::new(false),
                 panic: Mutex::new(None),
+                failed: Mutex::new(None),
                 threads,
             }),
         })
     }
 
-    /// Steps `parts` on the crew and puts them back; re-raises a panic of any part.
-    fn step(&self, parts: &mut Vec<Part>) -> Result<(), BatchError> {
+    /// Steps every environment of `job` on the crew; re-raises a panic of any.
+    ///
+    /// # Safety
+    /// `job` must point at buffers holding the crew's `num_envs` environments that nothing
+    /// else touches until this returns.
+    unsafe fn step(&self, job: Job) -> Option<(usize, SlotError)> {
         let sh = &self.shared;
-        let n = parts.len();
+        let n = sh.homes.last().map_or(0, |h| h.1);
         sh.done.store(0, Ordering::Release);
-        for (k, part) in parts.drain(..).enumerate() {
-            *lock(&sh.parts[k]) = Some(part);
-            sh.claimed[k].store(false, Ordering::Release);
+        *lock(&sh.job) = Some(job);
+        for (span, &(lo, hi)) in sh.spans.iter().zip(&sh.homes) {
+            span.0.store(Span::pack(lo, hi), Ordering::Release);
         }
         let generation = sh.generation.fetch_add(1, Ordering::AcqRel) + 1;
         let running = sh.helpers.load(Ordering::Acquire);
         for thread in (running + 1)..sh.threads {
             sh.helpers.fetch_add(1, Ordering::AcqRel);
             let shared = Arc::clone(sh);
-            // A helper seeing this generation as already seen still finds the parts.
+            // A helper seeing this generation as already seen still finds the spans.
             self.pool.spawn(move || shared.helper(thread, generation));
         }
         sh.work(0);
@@ -816,18 +765,12 @@ impl Crew {
                 std::thread::yield_now();
             }
         }
-        parts.extend(
-            sh.parts
-                .iter()
-                .map(|m| lock(m).take().expect("every part is put back")),
-        );
+        // Every claim is finished: no thread holds the job any longer.
+        *lock(&sh.job) = None;
         if let Some(payload) = lock(&sh.panic).take() {
             std::panic::resume_unwind(payload);
         }
-        for part in parts.iter_mut() {
-            std::mem::replace(&mut part.result, Ok(()))?;
-        }
-        Ok(())
+        lock(&sh.failed).take()
     }
 }
 
@@ -838,10 +781,97 @@ impl Drop for Crew {
 }
 
 /// The batch's crew, rebuilt when the process has forked since it was made.
-fn crew_for(crew: &mut Option<Crew>, threads: usize, n_parts: usize) -> Result<&Crew, BatchError> {
+fn crew_for(crew: &mut Option<Crew>, threads: usize, num_envs: usize) -> Result<&Crew, BatchError> {
     let pid = std::process::id();
     if crew.as_ref().is_none_or(|c| c.pid != pid) {
-        *crew = Some(Crew::new(threads, n_parts)?);
+        *crew = Some(Crew::new(threads, num_envs)?);
     }
     Ok(crew.as_ref().expect("crew was just built"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Threads claiming from both ends of every span, as a crew does, hand out each index
+    /// exactly once per round.
+    #[test]
+    fn claims_from_both_ends_hand_out_each_environment_once() {
+        let n = 1003;
+        let homes = [(0, 500), (500, n)];
+        let spans: Vec<Span> = (0..2).map(|_| Span(AtomicU64::new(0))).collect();
+        for round in 0..200 {
+            for (span, &(lo, hi)) in spans.iter().zip(&homes) {
+                span.0.store(Span::pack(lo, hi), Ordering::Release);
+            }
+            let chunk = 1 + round % 5;
+            let claimed: Vec<Vec<usize>> = std::thread::scope(|s| {
+                let workers: Vec<_> = (0..2)
+                    .map(|t| {
+                        let spans = &spans;
+                        s.spawn(move || {
+                            let mut mine = Vec::new();
+                            for h in [t, 1 - t] {
+                                while let Some(r) = spans[h].claim(chunk, h != t) {
+                                    assert!(r.len() <= chunk && !r.is_empty());
+                                    mine.extend(r);
+                                }
+                            }
+                            mine
+                        })
+                    })
+                    .collect();
+                workers.into_iter().map(|w| w.join().unwrap()).collect()
+            });
+            let mut all: Vec<usize> = claimed.concat();
+            all.sort_unstable();
+            assert_eq!(all, (0..n).collect::<Vec<_>>(), "round {round}");
+        }
+    }
+
+    fn crew_batch(n: usize, threads: usize) -> (Batch, Vec<f32>) {
+        let params = crate::FamilyParams {
+            n_ships: 3,
+            ..Default::default()
+        };
+        let source = ScenarioSource::parse("multi_ship", &params).unwrap();
+        let mut b = Batch::new(
+            n,
+            EnvConfig::default(),
+            ShieldConfig::default(),
+            source,
+            Autoreset::NextStep,
+            threads,
+        )
+        .unwrap();
+        let mut obs = vec![0.0; n * b.observation_len()];
+        let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
+        b.reset(&seeds, &mut obs).unwrap();
+        (b, obs)
+    }
+
+    /// A panic in one world on the crew comes back to the caller as that panic, leaves the
+    /// batch poisoned until a full reset, and the crew steps on after it.
+    #[test]
+    fn a_panic_on_the_crew_is_the_callers_and_poisons_the_batch() {
+        let n = 64;
+        let (mut b, mut obs) = crew_batch(n, 2);
+        assert!(b.parallel());
+        let hold = vec![Action::Continuous([0.0, 0.0]); n];
+        b.step(&hold, &mut obs).unwrap();
+        for index in [0, n / 2 + 3, n - 1] {
+            b.inject_panic(index);
+            let caught =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| b.step(&hold, &mut obs)));
+            let payload = caught.expect_err("the step must panic");
+            let message = payload.downcast_ref::<&str>().copied().unwrap_or_default();
+            assert!(message.contains("deliberate panic"), "{message:?}");
+            assert_eq!(b.step(&hold, &mut obs), Err(BatchError::Poisoned));
+            let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
+            b.reset(&seeds, &mut obs).unwrap();
+            for _ in 0..5 {
+                b.step(&hold, &mut obs).unwrap();
+            }
+        }
+    }
 }

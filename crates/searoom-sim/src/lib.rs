@@ -37,6 +37,7 @@ pub use searoom_geometry as geometry;
 pub use searoom_geometry::Vec2;
 
 pub mod angle;
+#[allow(unsafe_code)] // the crew's views of one step's buffers (see the module docs)
 pub mod batch;
 pub mod colreg;
 pub mod disturbance;
@@ -59,7 +60,7 @@ pub mod trafficgen;
 pub mod vessel;
 pub mod world;
 
-pub use batch::{Autoreset, Batch, BatchError, Outcomes};
+pub use batch::{Autoreset, Batch, BatchError};
 pub use colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose};
 pub use disturbance::{
     CurrentConfig, CurrentVariation, Disturbance, DisturbanceConfig, WindConfig,
