@@ -1,6 +1,7 @@
 //! Steps one batch for a fixed wall time and prints env-steps per second: the loop to run
 //! under a profiler. `cargo run --release -p searoom-sim --example batch_throughput -- \
-//! [envs=256] [ships=8] [shield=hivo|off] [seconds=5] [threads=0]`
+//! [envs=256] [ships=8] [shield=hivo|off] [seconds=5] [threads=0] [steps]`; with `steps`, exactly
+//! that many batch steps whatever the time (for instruction counts under valgrind).
 
 use std::time::Instant;
 
@@ -26,6 +27,7 @@ fn main() {
     };
     let seconds: f64 = arg(4, 5.0);
     let threads: usize = arg(5, 0);
+    let fixed_steps: Option<usize> = std::env::args().nth(6).and_then(|s| s.parse().ok());
     let params = FamilyParams {
         n_ships: ships.max(1),
         ..FamilyParams::default()
@@ -71,8 +73,12 @@ fn main() {
         .collect();
     let start = Instant::now();
     let mut steps = 0usize;
-    while start.elapsed().as_secs_f64() < seconds {
-        for _ in 0..16 {
+    let more = |steps: usize| match fixed_steps {
+        Some(total) => steps < total,
+        None => start.elapsed().as_secs_f64() < seconds,
+    };
+    while more(steps) {
+        for _ in 0..fixed_steps.map_or(16, |_| 1) {
             batch
                 .step(&pool[steps % pool.len()], &mut obs)
                 .expect("step");

@@ -618,9 +618,9 @@ pub struct Env<F: VelocityFilter = Unshielded> {
     roles: Vec<Option<Encounter>>,
     statics: Vec<StaticDisc>,
     candidates: Vec<Candidate>,
-    /// The shown candidates' indices in danger order (sorting indices moves less than sorting
-    /// the candidates).
-    shown_order: Vec<u32>,
+    /// The candidates' danger ranks ([`Candidate::danger_rank`]), the shown ones first in
+    /// order; the low 32 bits are the candidate's position.
+    ranked: Vec<u128>,
     /// Per scenario obstacle: its most dangerous disc in range (TTC, gap, disc index).
     best_static: Vec<Option<(f64, f64, usize)>>,
 }
@@ -643,7 +643,7 @@ impl<F: VelocityFilter> Env<F> {
             roles: Vec::new(),
             statics: Vec::new(),
             candidates: Vec::new(),
-            shown_order: Vec::new(),
+            ranked: Vec::new(),
             best_static: Vec::new(),
         })
     }
@@ -723,6 +723,8 @@ impl<F: VelocityFilter> Env<F> {
         self.statics.reserve(n_discs);
         self.candidates.clear();
         self.candidates.reserve(n_targets + n_obstacles);
+        self.ranked.clear();
+        self.ranked.reserve(n_targets + n_obstacles);
         self.best_static.clear();
         self.best_static.resize(n_obstacles, None);
         self.memory.give_way_ref = None;
@@ -1066,16 +1068,18 @@ impl<F: VelocityFilter> Env<F> {
             ));
         }
         let k = self.config.k_obstacles;
-        if self.candidates.len() > k && k > 0 {
+        self.ranked.clear();
+        self.ranked.extend(
             self.candidates
-                .select_nth_unstable_by(k - 1, |a, b| a.danger_order(b));
+                .iter()
+                .zip(0u32..)
+                .map(|(c, j)| c.danger_rank(j)),
+        );
+        if self.ranked.len() > k && k > 0 {
+            self.ranked.select_nth_unstable(k - 1);
         }
-        let shown = self.candidates.len().min(k);
-        let cands = &self.candidates;
-        self.shown_order.clear();
-        self.shown_order.extend(0..shown as u32);
-        self.shown_order
-            .sort_unstable_by(|&a, &b| cands[a as usize].danger_order(&cands[b as usize]));
+        let shown = self.ranked.len().min(k);
+        self.ranked[..shown].sort_unstable();
 
         let speed_max = own.preset.speed_max.max(1e-9);
         let (lo, hi) = vcs.speed_range();
@@ -1111,10 +1115,9 @@ impl<F: VelocityFilter> Env<F> {
         };
         let slots = out[OWN_FEATURES..].chunks_exact_mut(SLOT_FEATURES);
         for (i, slot) in slots.enumerate() {
-            match self
-                .shown_order
+            match self.ranked[..shown]
                 .get(i)
-                .map(|&j| &self.candidates[j as usize])
+                .map(|&r| &self.candidates[r as u32 as usize])
             {
                 Some(c) => write_slot(slot, c, own_p, own_v, fwd, port, &scales),
                 None => slot.fill(0.0),

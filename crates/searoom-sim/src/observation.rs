@@ -249,13 +249,16 @@ impl Candidate {
         }
     }
 
-    /// The ranking order: more dangerous first.
-    pub fn danger_order(&self, other: &Self) -> std::cmp::Ordering {
-        self.tier
-            .cmp(&other.tier)
-            .then(self.key.total_cmp(&other.key))
-            .then(self.is_static.cmp(&other.is_static))
-            .then(self.index.cmp(&other.index))
+    /// The danger ranking (module docs; more dangerous first: tier, key, ships before statics,
+    /// index) as one integer for the candidate at position `j` of a list that holds the ships
+    /// by index and then the statics by obstacle, so that the position breaks ties as the
+    /// last two criteria do: the tier, the key in `f64::total_cmp` order, then `j`. One
+    /// integer comparison per step of the sort instead of four.
+    pub fn danger_rank(&self, j: u32) -> u128 {
+        let bits = self.key.to_bits() as i64;
+        // total_cmp's order as unsigned: flip the magnitude of negatives, then the sign bit.
+        let key = ((bits ^ ((((bits >> 63) as u64) >> 1) as i64)) as u64) ^ (1 << 63);
+        (u128::from(self.tier) << 96) | (u128::from(key) << 32) | u128::from(j)
     }
 }
 
@@ -348,5 +351,70 @@ pub(crate) fn write_own(out: &mut [f32], f: &OwnFeatures) {
     ];
     for (o, x) in out.iter_mut().zip(v) {
         *o = clamp1(x);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn candidate(index: usize, is_static: bool, tier: u8, key: f64) -> Candidate {
+        Candidate {
+            index,
+            is_static,
+            position: Vec2::zeros(),
+            velocity: Vec2::zeros(),
+            radius: 1.0,
+            encounter: Encounter::None,
+            tier,
+            key,
+            tcpa: 0.0,
+            dcpa: 0.0,
+        }
+    }
+
+    /// The ranking spelt out criterion by criterion.
+    fn danger_order(a: &Candidate, b: &Candidate) -> std::cmp::Ordering {
+        a.tier
+            .cmp(&b.tier)
+            .then(a.key.total_cmp(&b.key))
+            .then(a.is_static.cmp(&b.is_static))
+            .then(a.index.cmp(&b.index))
+    }
+
+    fn any_key() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            -1e6f64..1e6,
+            Just(0.0),
+            Just(-0.0),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            (0u32..4).prop_map(f64::from),
+        ]
+    }
+
+    proptest! {
+        /// Sorting by rank is sorting by the danger order, for ships listed by index and
+        /// then statics by obstacle.
+        #[test]
+        fn danger_rank_orders_as_danger_order(
+            ships in proptest::collection::vec((0u8..3, any_key()), 0..12),
+            statics in proptest::collection::vec((0u8..3, any_key()), 0..6),
+        ) {
+            let list: Vec<Candidate> = ships
+                .iter()
+                .enumerate()
+                .map(|(i, &(t, k))| candidate(2 * i + 1, false, t, k))
+                .chain(statics.iter().enumerate().map(|(i, &(t, k))| candidate(i, true, t, k)))
+                .collect();
+            let mut by_order: Vec<usize> = (0..list.len()).collect();
+            by_order.sort_by(|&a, &b| danger_order(&list[a], &list[b]));
+            let mut ranks: Vec<u128> =
+                list.iter().zip(0u32..).map(|(c, j)| c.danger_rank(j)).collect();
+            ranks.sort_unstable();
+            let by_rank: Vec<usize> = ranks.iter().map(|&r| r as u32 as usize).collect();
+            prop_assert_eq!(by_rank, by_order);
+        }
     }
 }

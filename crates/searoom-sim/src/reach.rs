@@ -29,9 +29,6 @@ use crate::vessel::{Command, VesselPreset, VesselState};
 /// Number of linear constraints `a r1 + b r2 <= c` on the yaw-rate nodes.
 const N_CON: usize = 8;
 
-/// Feasibility slack of the polygon vertices, relative to the rate limits.
-const VERTEX_TOL: f64 = 1e-12;
-
 /// The reachable set of one decision interval, in speed through the water and heading change.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reach {
@@ -69,6 +66,68 @@ fn constraints(k: f64, r1_lo: f64, r1_hi: f64, c_r: f64, c_d: f64) -> [[f64; 3];
     ]
 }
 
+/// The range of `2 r1 + r2` over the polygon of [`constraints`], in closed form.
+///
+/// On the line of one `r1` the polygon is `L(r1) <= r2 <= U(r1)`, `U` the least of three
+/// upper bounds (the rate limit and the two rudder bounds of the second half) and
+/// `L(r1) = -U(-r1)` by the symmetry of the limits. The largest `2 r1 + r2` is then the largest
+/// `g(r1) = 2 r1 + U(r1)`, a concave broken line, over the `r1` where `L <= U`: an interval
+/// (each of the nine pairs of a lower and an upper bound bounds `r1` on one side), so the
+/// maximum is at one of its ends or at a kink of `U` inside it. The least is `-g` at the
+/// mirrored interval's maximum. Equal to enumerating the polygon's vertices (tested), at a
+/// tenth of the cost.
+fn turn_range(k: f64, r1_lo: f64, r1_hi: f64, c_r: f64, c_d: f64) -> (f64, f64) {
+    // The three upper bounds of r2 as (slope, intercept) in r1; the lower are their negated
+    // mirror images: r2 >= s r1 - c.
+    let upper = [
+        (0.0, c_r),
+        ((k - 1.0) / k, c_d / k),
+        (k / (k + 1.0), c_d / (k + 1.0)),
+    ];
+    let u = |r1: f64| {
+        upper
+            .iter()
+            .map(|&(s, c)| s * r1 + c)
+            .fold(f64::INFINITY, f64::min)
+    };
+    // Where some lower bound meets some upper bound: s_l r1 - c_l <= s_u r1 + c_u.
+    let (mut a, mut b) = (r1_lo, r1_hi);
+    for &(s_l, c_l) in &upper {
+        for &(s_u, c_u) in &upper {
+            let slope = s_l - s_u;
+            let room = c_u + c_l;
+            if slope > 1e-12 {
+                b = b.min(room / slope);
+            } else if slope < -1e-12 {
+                a = a.max(room / slope);
+            }
+        }
+    }
+    if a > b {
+        // A polygon of one point, inverted by rounding.
+        (a, b) = (0.5 * (a + b), 0.5 * (a + b));
+    }
+    let kinks = [(0, 1), (0, 2), (1, 2)].map(|(i, j)| {
+        let ((s1, c1), (s2, c2)) = (upper[i], upper[j]);
+        let ds = s1 - s2;
+        if ds.abs() > 1e-12 {
+            (c2 - c1) / ds
+        } else {
+            f64::NAN
+        }
+    });
+    let best = |a: f64, b: f64| {
+        let mut m = (2.0 * a + u(a)).max(2.0 * b + u(b));
+        for &x in &kinks {
+            if x > a && x < b {
+                m = m.max(2.0 * x + u(x));
+            }
+        }
+        m
+    };
+    (-best(-b, -a), best(a, b))
+}
+
 impl Reach {
     /// The reachable set of `state` under `preset` after `dt` seconds.
     ///
@@ -97,28 +156,11 @@ impl Reach {
         let r1_lo = (-c_r)
             .max((-c_d - (1.0 - k) * r0) / k)
             .max((k * r0 - c_d) / (k + 1.0));
-        let con = constraints(k, r1_lo, r1_hi, c_r, c_d);
-        let delta = |r1: f64, r2: f64| 0.5 * h * (r0 + 2.0 * r1 + r2);
+        let delta = |turn: f64| 0.5 * h * (r0 + turn);
         // Holding the present rate is always admissible.
-        let (mut delta_lo, mut delta_hi) = (delta(r0, r0), delta(r0, r0));
-        let tol = VERTEX_TOL * (c_r + c_d);
-        for i in 0..N_CON {
-            for j in i + 1..N_CON {
-                let [a1, b1, c1] = con[i];
-                let [a2, b2, c2] = con[j];
-                let det = a1 * b2 - a2 * b1;
-                if det.abs() < 1e-12 {
-                    continue;
-                }
-                let r1 = (c1 * b2 - c2 * b1) / det;
-                let r2 = (a1 * c2 - a2 * c1) / det;
-                if con.iter().all(|&[a, b, c]| a * r1 + b * r2 <= c + tol) {
-                    let d = delta(r1, r2);
-                    delta_lo = delta_lo.min(d);
-                    delta_hi = delta_hi.max(d);
-                }
-            }
-        }
+        let hold = delta(3.0 * r0);
+        let (lo, hi) = turn_range(k, r1_lo, r1_hi, c_r, c_d);
+        let (delta_lo, delta_hi) = (delta(lo).min(hold), delta(hi).max(hold));
         Ok(Self {
             dt,
             heading0: state.heading,
@@ -348,6 +390,57 @@ mod tests {
         for k in 0..200 {
             let v = Vec2::new(k as f64 * 0.05 - 5.0, (k * 37 % 200) as f64 * 0.05 - 5.0);
             assert_eq!(b.contains(v + d), a.contains(v));
+        }
+    }
+
+    /// The range of `2 r1 + r2` by enumerating the polygon's vertices: every pair of
+    /// constraint lines, kept where it satisfies all of them.
+    fn turn_range_by_vertices(k: f64, r1_lo: f64, r1_hi: f64, c_r: f64, c_d: f64) -> (f64, f64) {
+        let con = constraints(k, r1_lo, r1_hi, c_r, c_d);
+        let tol = 1e-12 * (c_r + c_d);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..N_CON {
+            for j in i + 1..N_CON {
+                let ([a1, b1, c1], [a2, b2, c2]) = (con[i], con[j]);
+                let det = a1 * b2 - a2 * b1;
+                if det.abs() < 1e-12 {
+                    continue;
+                }
+                let r1 = (c1 * b2 - c2 * b1) / det;
+                let r2 = (a1 * c2 - a2 * c1) / det;
+                if con.iter().all(|&[a, b, c]| a * r1 + b * r2 <= c + tol) {
+                    lo = lo.min(2.0 * r1 + r2);
+                    hi = hi.max(2.0 * r1 + r2);
+                }
+            }
+        }
+        (lo, hi)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4000))]
+        /// The closed form agrees with the vertices over presets, intervals and present
+        /// yaw rates (beyond the limits too, where they are relaxed).
+        #[test]
+        fn turn_range_is_that_of_the_polygon_vertices(
+            nomoto_t in 0.2f64..60.0,
+            dt in 0.2f64..20.0,
+            yaw_max in 0.01f64..1.0,
+            rudder_factor in 0.3f64..3.0,
+            r0_factor in -1.5f64..1.5,
+        ) {
+            let mut p = VesselPreset::usv();
+            p.nomoto_t = nomoto_t;
+            p.yaw_rate_max = yaw_max;
+            p.nomoto_k = rudder_factor * yaw_max / p.rudder_max;
+            let mut s = VesselState::new(Vec2::zeros(), 0.0, 2.0);
+            s.yaw_rate = r0_factor * yaw_max;
+            let r = Reach::new(&p, &s, dt).unwrap();
+            let (want_lo, want_hi) = turn_range_by_vertices(r.k, r.r1_lo, r.r1_hi, r.c_r, r.c_d);
+            let (lo, hi) = turn_range(r.k, r.r1_lo, r.r1_hi, r.c_r, r.c_d);
+            let scale = r.c_r + r.c_d;
+            proptest::prop_assert!((lo - want_lo).abs() <= 1e-9 * scale, "lo {lo} vs {want_lo}");
+            proptest::prop_assert!((hi - want_hi).abs() <= 1e-9 * scale, "hi {hi} vs {want_hi}");
         }
     }
 
