@@ -51,6 +51,8 @@ pub(crate) struct PyBatch {
     obs: Vec<f32>,
     actions: Vec<Action>,
     state: EnvState,
+    /// The infos' columns, rewritten by each `gym_infos` call.
+    columns: Columns,
 }
 
 #[pymethods]
@@ -89,6 +91,7 @@ impl PyBatch {
                 params,
                 obs,
                 state: EnvState::default(),
+                columns: Columns::new(num_envs),
             })
         })
     }
@@ -177,21 +180,25 @@ impl PyBatch {
     /// that ended in a same-step autoreset (None when none did). Rows outside a mask are zero.
     /// The masks of one dict are one shared read-only array.
     fn gym_infos<'py>(
-        &self,
+        &mut self,
         py: Python<'py>,
     ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
         guard(|| {
-            let outs = self.batch.outcomes();
-            let ended = self.batch.ended();
-            let same_step = self.batch.autoreset() == Autoreset::SameStep;
-            let stepped: Vec<bool> = outs
-                .iter()
-                .zip(ended)
-                .map(|(o, &e)| o.is_some() && !(same_step && e))
-                .collect();
-            let infos = gym_info(py, outs, &stepped)?;
+            let Self { batch, columns, .. } = self;
+            let outs = batch.outcomes();
+            let ended = batch.ended();
+            let same_step = batch.autoreset() == Autoreset::SameStep;
+            columns.mask.clear();
+            columns.mask.extend(
+                outs.iter()
+                    .zip(ended)
+                    .map(|(o, &e)| o.is_some() && !(same_step && e)),
+            );
+            let infos = gym_info(py, outs, columns)?;
             let final_info = if same_step && ended.iter().any(|&e| e) {
-                Some(gym_info(py, outs, ended)?)
+                columns.mask.clear();
+                columns.mask.extend_from_slice(ended);
+                Some(gym_info(py, outs, columns)?)
             } else {
                 None
             };
@@ -487,8 +494,10 @@ const I_STEP: usize = 4;
 const I_COLS: usize = 5;
 
 /// The info of a batch as columns, filled in one pass over the outcomes (rows outside the
-/// mask zero), then copied into numpy arrays.
+/// mask zero), then copied into numpy arrays. Kept by the batch: a call allocates nothing here.
 struct Columns {
+    /// The environments the info covers.
+    mask: Vec<bool>,
     terms: [Vec<f64>; RewardTerms::COUNT],
     raw: [Vec<f64>; RewardTerms::COUNT],
     floats: [Vec<f64>; F_COLS],
@@ -499,9 +508,9 @@ struct Columns {
 }
 
 impl Columns {
-    fn new(outs: &[Option<StepOutcome>], mask: &[bool]) -> Self {
-        let n = outs.len();
-        let mut c = Self {
+    fn new(n: usize) -> Self {
+        Self {
+            mask: Vec::with_capacity(n),
             terms: std::array::from_fn(|_| vec![0.0; n]),
             raw: std::array::from_fn(|_| vec![0.0; n]),
             floats: std::array::from_fn(|_| vec![0.0; n]),
@@ -509,9 +518,25 @@ impl Columns {
             counts: std::array::from_fn(|_| vec![0; n]),
             commanded: vec![0.0; 2 * n],
             executed: vec![0.0; 2 * n],
-        };
-        for (i, o) in outs.iter().enumerate() {
-            let Some(o) = o.as_ref().filter(|_| mask[i]) else {
+        }
+    }
+
+    /// Rewrites every column from `outs` under `self.mask`.
+    fn fill(&mut self, outs: &[Option<StepOutcome>]) {
+        let c = self;
+        for (i, (o, &m)) in outs.iter().zip(&c.mask).enumerate() {
+            let Some(o) = o.as_ref().filter(|_| m) else {
+                for col in c.terms.iter_mut().chain(&mut c.raw).chain(&mut c.floats) {
+                    col[i] = 0.0;
+                }
+                for col in &mut c.flags {
+                    col[i] = false;
+                }
+                for col in &mut c.counts {
+                    col[i] = 0;
+                }
+                c.commanded[2 * i..2 * i + 2].fill(0.0);
+                c.executed[2 * i..2 * i + 2].fill(0.0);
                 continue;
             };
             for (k, (t, r)) in o
@@ -563,7 +588,6 @@ impl Columns {
             c.commanded[2 * i..2 * i + 2].copy_from_slice(&[f.commanded.x, f.commanded.y]);
             c.executed[2 * i..2 * i + 2].copy_from_slice(&[f.executed.x, f.executed.y]);
         }
-        c
     }
 }
 
@@ -572,15 +596,16 @@ impl Columns {
 fn gym_info<'py>(
     py: Python<'py>,
     outs: &[Option<StepOutcome>],
-    mask: &[bool],
+    c: &mut Columns,
 ) -> Result<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    if !mask.iter().any(|&m| m) {
+    if !c.mask.iter().any(|&m| m) {
         return Ok(d);
     }
     let n = outs.len();
-    let c = Columns::new(outs, mask);
-    let m = PyArray1::from_slice(py, mask);
+    c.fill(outs);
+    let c = &*c;
+    let m = PyArray1::from_slice(py, &c.mask);
     let read_only = PyDict::new(py);
     read_only.set_item(intern!(py, "write"), false)?;
     m.call_method(intern!(py, "setflags"), (), Some(&read_only))?;
