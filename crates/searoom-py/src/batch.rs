@@ -4,8 +4,8 @@
 //! (`sb3_infos()`), built here so that no Python loop runs over the batch.
 
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1,
-    PyUntypedArray, PyUntypedArrayMethods,
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyUntypedArray,
+    PyUntypedArrayMethods,
 };
 use pyo3::intern;
 use pyo3::prelude::*;
@@ -14,8 +14,9 @@ use pyo3::types::{PyDict, PyList, PyString};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use searoom_sim::{
-    Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
-    RewardTerms, ScenarioSource, ShieldConfig, StepOutcome,
+    Action, ActionKind, Autoreset, Batch, CountColumn, DISCRETE_ACTIONS, EnvConfig, EnvState,
+    FamilyParams, FlagColumn, FloatColumn, OutcomeColumns, RewardTerms, ScenarioSource,
+    ShieldConfig,
 };
 
 use crate::convert::describe;
@@ -51,8 +52,9 @@ pub(crate) struct PyBatch {
     obs: Vec<f32>,
     actions: Vec<Action>,
     state: EnvState,
-    /// The infos' columns, rewritten by each `gym_infos` call.
-    columns: Columns,
+    /// Scratch of `gym_infos`: the environments an info covers, and the masked copies of
+    /// columns where rows outside that mask are not already zero.
+    scratch: Scratch,
 }
 
 #[pymethods]
@@ -91,7 +93,7 @@ impl PyBatch {
                 params,
                 obs,
                 state: EnvState::default(),
-                columns: Columns::new(num_envs),
+                scratch: Scratch::default(),
             })
         })
     }
@@ -160,15 +162,12 @@ impl PyBatch {
                 ..
             } = self;
             py.detach(|| guard(|| Ok(batch.step(actions, obs)?)))?;
-            let outs = self.batch.outcomes();
-            let reward = column(outs, |o| o.reward, 0.0);
-            let terminated = column(outs, |o| o.terminated, false);
-            let truncated = column(outs, |o| o.truncated, false);
+            let cols = self.batch.columns();
             Ok((
                 self.observations(py)?,
-                reward.into_pyarray(py),
-                terminated.into_pyarray(py),
-                truncated.into_pyarray(py),
+                PyArray1::from_slice(py, cols.float(FloatColumn::Reward)),
+                PyArray1::from_slice(py, cols.flag(FlagColumn::Terminated)),
+                PyArray1::from_slice(py, cols.flag(FlagColumn::Truncated)),
             ))
         })
     }
@@ -184,21 +183,24 @@ impl PyBatch {
         py: Python<'py>,
     ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
         guard(|| {
-            let Self { batch, columns, .. } = self;
+            let Self { batch, scratch, .. } = self;
             let outs = batch.outcomes();
             let ended = batch.ended();
             let same_step = batch.autoreset() == Autoreset::SameStep;
-            columns.mask.clear();
-            columns.mask.extend(
+            let cols = batch.columns();
+            scratch.mask.clear();
+            scratch.mask.extend(
                 outs.iter()
                     .zip(ended)
                     .map(|(o, &e)| o.is_some() && !(same_step && e)),
             );
-            let infos = gym_info(py, outs, columns)?;
+            // Rows of environments that did not step are zero in the columns already.
+            let exact = !(same_step && ended.iter().any(|&e| e));
+            let infos = gym_info(py, cols, scratch, exact)?;
             let final_info = if same_step && ended.iter().any(|&e| e) {
-                columns.mask.clear();
-                columns.mask.extend_from_slice(ended);
-                Some(gym_info(py, outs, columns)?)
+                scratch.mask.clear();
+                scratch.mask.extend_from_slice(ended);
+                Some(gym_info(py, cols, scratch, false)?)
             } else {
                 None
             };
@@ -458,154 +460,60 @@ fn read_actions(obj: &Bound<'_, PyAny>, kind: ActionKind, out: &mut [Action]) ->
     Ok(())
 }
 
-/// One value per environment, `zero` where it did not step.
-fn column<T: Copy>(outs: &[Option<StepOutcome>], f: impl Fn(&StepOutcome) -> T, zero: T) -> Vec<T> {
-    outs.iter().map(|o| o.as_ref().map_or(zero, &f)).collect()
-}
-
-/// Float columns of an info, beyond the reward terms.
-const F_COST: usize = 0;
-const F_CORRECTION: usize = 1;
-const F_TTC_BEFORE: usize = 2;
-const F_TTC_AFTER: usize = 3;
-const F_GOAL_DISTANCE: usize = 4;
-const F_TIME: usize = 5;
-const F_CLEARANCE: usize = 6;
-const F_DCPA: usize = 7;
-const F_COLS: usize = 8;
-/// Flag columns.
-const B_RULES: [usize; 4] = [0, 1, 2, 3];
-const B_INTERVENED: usize = 4;
-const B_INFEASIBLE: usize = 5;
-const B_RELAXED: usize = 6;
-const B_HELD: usize = 7;
-const B_COLLISION: usize = 8;
-const B_NEAR_MISS: usize = 9;
-const B_GOAL: usize = 10;
-const B_BOUNDS: usize = 11;
-const B_TIME_LIMIT: usize = 12;
-const B_COLS: usize = 13;
-/// Count columns.
-const I_CONES: usize = 0;
-const I_RULES: usize = 1;
-const I_COLLISIONS: usize = 2;
-const I_NEAR_MISSES: usize = 3;
-const I_STEP: usize = 4;
-const I_COLS: usize = 5;
-
-/// The info of a batch as columns, filled in one pass over the outcomes (rows outside the
-/// mask zero), then copied into numpy arrays. Kept by the batch: a call allocates nothing here.
-struct Columns {
-    /// The environments the info covers.
+/// Scratch buffers of `gym_infos`.
+#[derive(Default)]
+struct Scratch {
     mask: Vec<bool>,
-    terms: [Vec<f64>; RewardTerms::COUNT],
-    raw: [Vec<f64>; RewardTerms::COUNT],
-    floats: [Vec<f64>; F_COLS],
-    flags: [Vec<bool>; B_COLS],
-    counts: [Vec<i64>; I_COLS],
-    commanded: Vec<f64>,
-    executed: Vec<f64>,
+    floats: Vec<f64>,
+    flags: Vec<bool>,
+    counts: Vec<i64>,
+    pairs: Vec<f64>,
 }
 
-impl Columns {
-    fn new(n: usize) -> Self {
-        Self {
-            mask: Vec::with_capacity(n),
-            terms: std::array::from_fn(|_| vec![0.0; n]),
-            raw: std::array::from_fn(|_| vec![0.0; n]),
-            floats: std::array::from_fn(|_| vec![0.0; n]),
-            flags: std::array::from_fn(|_| vec![false; n]),
-            counts: std::array::from_fn(|_| vec![0; n]),
-            commanded: vec![0.0; 2 * n],
-            executed: vec![0.0; 2 * n],
-        }
+/// `column` as a new array, zero outside `mask` (already so when `exact`).
+fn masked<'py, T: numpy::Element + Copy + Default>(
+    py: Python<'py>,
+    column: &[T],
+    mask: &[bool],
+    exact: bool,
+    scratch: &mut Vec<T>,
+) -> Bound<'py, PyArray1<T>> {
+    if exact {
+        return PyArray1::from_slice(py, column);
     }
-
-    /// Rewrites every column from `outs` under `self.mask`.
-    fn fill(&mut self, outs: &[Option<StepOutcome>]) {
-        let c = self;
-        for (i, (o, &m)) in outs.iter().zip(&c.mask).enumerate() {
-            let Some(o) = o.as_ref().filter(|_| m) else {
-                for col in c.terms.iter_mut().chain(&mut c.raw).chain(&mut c.floats) {
-                    col[i] = 0.0;
-                }
-                for col in &mut c.flags {
-                    col[i] = false;
-                }
-                for col in &mut c.counts {
-                    col[i] = 0;
-                }
-                c.commanded[2 * i..2 * i + 2].fill(0.0);
-                c.executed[2 * i..2 * i + 2].fill(0.0);
-                continue;
-            };
-            for (k, (t, r)) in o
-                .terms
-                .as_array()
-                .iter()
-                .zip(o.raw_terms.as_array())
-                .enumerate()
-            {
-                c.terms[k][i] = *t;
-                c.raw[k][i] = r;
-            }
-            let (f, e, v) = (&o.filter, &o.events, &o.violations);
-            for (col, value) in [
-                (F_COST, o.cost),
-                (F_CORRECTION, f.correction),
-                (F_TTC_BEFORE, f.min_ttc_before),
-                (F_TTC_AFTER, f.min_ttc_after),
-                (F_GOAL_DISTANCE, e.goal_distance),
-                (F_TIME, e.time),
-                (F_CLEARANCE, e.min_clearance),
-                (F_DCPA, e.min_dcpa),
-            ] {
-                c.floats[col][i] = value;
-            }
-            let rules = [v.rule14, v.rule15, v.rule16, v.rule17];
-            for (col, value) in B_RULES.into_iter().zip(rules).chain([
-                (B_INTERVENED, f.intervened),
-                (B_INFEASIBLE, f.infeasible),
-                (B_RELAXED, f.rules_relaxed),
-                (B_HELD, f.stand_on_held),
-                (B_COLLISION, e.collision),
-                (B_NEAR_MISS, e.near_miss),
-                (B_GOAL, e.goal_reached),
-                (B_BOUNDS, e.out_of_bounds),
-                (B_TIME_LIMIT, e.time_limit),
-            ]) {
-                c.flags[col][i] = value;
-            }
-            for (col, value) in [
-                (I_CONES, f.cones as i64),
-                (I_RULES, f.rules as i64),
-                (I_COLLISIONS, e.collisions as i64),
-                (I_NEAR_MISSES, e.near_misses as i64),
-                (I_STEP, e.step as i64),
-            ] {
-                c.counts[col][i] = value;
-            }
-            c.commanded[2 * i..2 * i + 2].copy_from_slice(&[f.commanded.x, f.commanded.y]);
-            c.executed[2 * i..2 * i + 2].copy_from_slice(&[f.executed.x, f.executed.y]);
-        }
-    }
+    scratch.clear();
+    scratch.extend(
+        column
+            .iter()
+            .zip(mask)
+            .map(|(&x, &m)| if m { x } else { T::default() }),
+    );
+    PyArray1::from_slice(py, scratch)
 }
 
-/// The single environment's info keys batched over the environments of `mask` (see
-/// `PyBatch::gym_infos`); an empty dict when the mask is empty.
+/// The single environment's info keys batched over the environments of `scratch.mask` (see
+/// `PyBatch::gym_infos`), one new array per key copied from the batch's columns; an empty dict
+/// when the mask is empty. `exact`: rows outside the mask are zero in the columns.
 fn gym_info<'py>(
     py: Python<'py>,
-    outs: &[Option<StepOutcome>],
-    c: &mut Columns,
+    cols: &OutcomeColumns,
+    scratch: &mut Scratch,
+    exact: bool,
 ) -> Result<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    if !c.mask.iter().any(|&m| m) {
+    if !scratch.mask.iter().any(|&m| m) {
         return Ok(d);
     }
-    let n = outs.len();
-    c.fill(outs);
-    let c = &*c;
-    let m = PyArray1::from_slice(py, &c.mask);
+    let n = scratch.mask.len();
+    let Scratch {
+        mask,
+        floats,
+        flags,
+        counts,
+        pairs,
+    } = scratch;
+    let mask = &*mask;
+    let m = PyArray1::from_slice(py, mask);
     let read_only = PyDict::new(py);
     read_only.set_item(intern!(py, "write"), false)?;
     m.call_method(intern!(py, "setflags"), (), Some(&read_only))?;
@@ -616,15 +524,15 @@ fn gym_info<'py>(
             $dict.set_item(intern!(py, concat!("_", $key)), &m)?;
         }};
     }
-    let f = |k: usize| PyArray1::from_slice(py, &c.floats[k]);
-    let b = |k: usize| PyArray1::from_slice(py, &c.flags[k]);
-    let i = |k: usize| PyArray1::from_slice(py, &c.counts[k]);
-    let pair = |v: &[f64]| PyArray1::from_slice(py, v).reshape([n, 2]);
+    let mut f = |c: FloatColumn| masked(py, cols.float(c), mask, exact, floats);
     let (names, masks) = term_key_pairs(py);
-    for (columns, raw) in [(&c.terms, false), (&c.raw, true)] {
+    for (raw, column) in [
+        (false, FloatColumn::Term as fn(usize) -> FloatColumn),
+        (true, FloatColumn::RawTerm),
+    ] {
         let sub = PyDict::new(py);
-        for ((name, mask_name), col) in names.iter().zip(masks).zip(columns) {
-            sub.set_item(name.bind(py), PyArray1::from_slice(py, col))?;
+        for (k, (name, mask_name)) in names.iter().zip(masks).enumerate() {
+            sub.set_item(name.bind(py), f(column(k)))?;
             sub.set_item(mask_name.bind(py), &m)?;
         }
         if raw {
@@ -633,40 +541,56 @@ fn gym_info<'py>(
             put!(d, "reward_terms", sub);
         }
     }
-    put!(d, "cost", f(F_COST));
+    put!(d, "cost", f(FloatColumn::Cost));
+    let mut b = |c: FlagColumn| masked(py, cols.flag(c), mask, exact, flags);
     let violations = PyDict::new(py);
-    put!(violations, "rule14", b(B_RULES[0]));
-    put!(violations, "rule15", b(B_RULES[1]));
-    put!(violations, "rule16", b(B_RULES[2]));
-    put!(violations, "rule17", b(B_RULES[3]));
+    put!(violations, "rule14", b(FlagColumn::Rule14));
+    put!(violations, "rule15", b(FlagColumn::Rule15));
+    put!(violations, "rule16", b(FlagColumn::Rule16));
+    put!(violations, "rule17", b(FlagColumn::Rule17));
     put!(d, "violations", violations);
 
+    let mut pair = |v: &[[f64; 2]]| {
+        let flat = if exact {
+            v.as_flattened()
+        } else {
+            pairs.clear();
+            pairs.extend(
+                v.iter()
+                    .zip(mask)
+                    .flat_map(|(x, &keep)| if keep { *x } else { [0.0; 2] }),
+            );
+            &pairs[..]
+        };
+        PyArray1::from_slice(py, flat).reshape([n, 2])
+    };
     let shield = PyDict::new(py);
-    put!(shield, "intervened", b(B_INTERVENED));
-    put!(shield, "commanded", pair(&c.commanded)?);
-    put!(shield, "executed", pair(&c.executed)?);
-    put!(shield, "correction", f(F_CORRECTION));
-    put!(shield, "infeasible", b(B_INFEASIBLE));
-    put!(shield, "rules_relaxed", b(B_RELAXED));
-    put!(shield, "stand_on_held", b(B_HELD));
-    put!(shield, "min_ttc_before", f(F_TTC_BEFORE));
-    put!(shield, "min_ttc_after", f(F_TTC_AFTER));
-    put!(shield, "n_cones", i(I_CONES));
-    put!(shield, "n_rules", i(I_RULES));
+    put!(shield, "intervened", b(FlagColumn::Intervened));
+    put!(shield, "commanded", pair(cols.commanded())?);
+    put!(shield, "executed", pair(cols.executed())?);
+    put!(shield, "correction", f(FloatColumn::Correction));
+    put!(shield, "infeasible", b(FlagColumn::Infeasible));
+    put!(shield, "rules_relaxed", b(FlagColumn::RulesRelaxed));
+    put!(shield, "stand_on_held", b(FlagColumn::StandOnHeld));
+    put!(shield, "min_ttc_before", f(FloatColumn::MinTtcBefore));
+    put!(shield, "min_ttc_after", f(FloatColumn::MinTtcAfter));
+    let mut i = |c: CountColumn| masked(py, cols.count(c), mask, exact, counts);
+    put!(shield, "n_cones", i(CountColumn::Cones));
+    put!(shield, "n_rules", i(CountColumn::Rules));
     put!(d, "shield", shield);
 
-    put!(d, "collision", b(B_COLLISION));
-    put!(d, "collisions", i(I_COLLISIONS));
-    put!(d, "near_miss", b(B_NEAR_MISS));
-    put!(d, "near_misses", i(I_NEAR_MISSES));
-    put!(d, "goal_reached", b(B_GOAL));
-    put!(d, "out_of_bounds", b(B_BOUNDS));
-    put!(d, "time_limit", b(B_TIME_LIMIT));
-    put!(d, "goal_distance", f(F_GOAL_DISTANCE));
-    put!(d, "step", i(I_STEP));
-    put!(d, "time", f(F_TIME));
-    put!(d, "min_clearance", f(F_CLEARANCE));
-    put!(d, "min_dcpa", f(F_DCPA));
+    put!(d, "collision", b(FlagColumn::Collision));
+    put!(d, "collisions", i(CountColumn::Collisions));
+    put!(d, "near_miss", b(FlagColumn::NearMiss));
+    put!(d, "near_misses", i(CountColumn::NearMisses));
+    put!(d, "goal_reached", b(FlagColumn::GoalReached));
+    put!(d, "out_of_bounds", b(FlagColumn::OutOfBounds));
+    put!(d, "time_limit", b(FlagColumn::TimeLimit));
+    put!(d, "goal_distance", f(FloatColumn::GoalDistance));
+    put!(d, "step", i(CountColumn::Step));
+    put!(d, "time", f(FloatColumn::Time));
+    put!(d, "min_clearance", f(FloatColumn::MinClearance));
+    put!(d, "min_dcpa", f(FloatColumn::MinDcpa));
     Ok(d)
 }
 

@@ -29,6 +29,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use crate::columns::{ColumnWriter, OutcomeColumns, Row};
 use crate::env::{Action, ActionKind, Env, EnvConfig, EnvError, StepOutcome};
 use crate::scenario::ScenarioError;
 use crate::shield::{Shield, ShieldConfig};
@@ -139,6 +140,7 @@ struct Slot {
 pub struct Batch {
     slots: Vec<Slot>,
     outcomes: Vec<Option<StepOutcome>>,
+    columns: OutcomeColumns,
     ended: Vec<bool>,
     final_obs: Vec<f32>,
     source: ScenarioSource,
@@ -205,6 +207,7 @@ impl Batch {
         Ok(Self {
             slots: vec![slot; num_envs],
             outcomes: vec![None; num_envs],
+            columns: OutcomeColumns::new(num_envs),
             ended: vec![false; num_envs],
             final_obs: vec![0.0; num_envs * obs_len],
             source,
@@ -280,6 +283,11 @@ impl Batch {
     /// [`Autoreset::NextStep`]: reward 0, both flags false) or since a reset.
     pub fn outcomes(&self) -> &[Option<StepOutcome>] {
         &self.outcomes
+    }
+
+    /// The last step's outcomes as columns (zeros where an environment did not step).
+    pub fn columns(&self) -> &OutcomeColumns {
+        &self.columns
     }
 
     /// Which environments ended an episode in the last step.
@@ -359,6 +367,7 @@ impl Batch {
             start_episode(slot, &self.source, seed, row).map_err(|e| e.at(index))?;
             work = work.max(slot_work(slot));
             self.outcomes[index] = None;
+            self.columns.set(index, &Row::of(None));
             self.ended[index] = false;
         }
         self.work_per_env = self.work_per_env.max(work);
@@ -404,6 +413,7 @@ impl Batch {
         let job = Job {
             slots: self.slots.as_mut_ptr(),
             outcomes: self.outcomes.as_mut_ptr(),
+            columns: self.columns.writer(),
             ended: self.ended.as_mut_ptr(),
             actions: actions.as_ptr(),
             obs: obs_out.as_mut_ptr(),
@@ -475,6 +485,7 @@ fn slot_work(slot: &Slot) -> usize {
 struct Job {
     slots: *mut Slot,
     outcomes: *mut Option<StepOutcome>,
+    columns: ColumnWriter,
     ended: *mut bool,
     actions: *const Action,
     obs: *mut f32,
@@ -518,6 +529,7 @@ impl Job {
                 };
             // SAFETY: as above.
             unsafe {
+                self.columns.write(i, &Row::of(outcome.as_ref()));
                 *self.outcomes.add(i) = outcome;
                 *self.ended.add(i) = ended;
             }

@@ -40,6 +40,8 @@ pub mod angle;
 #[allow(unsafe_code)] // the crew's views of one step's buffers (see the module docs)
 pub mod batch;
 pub mod colreg;
+#[allow(unsafe_code)] // the crew's views of the columns (see the module docs)
+pub mod columns;
 pub mod disturbance;
 pub mod dynamics;
 pub mod env;
@@ -62,6 +64,7 @@ pub mod world;
 
 pub use batch::{Autoreset, Batch, BatchError};
 pub use colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose};
+pub use columns::{CountColumn, FlagColumn, FloatColumn, OutcomeColumns};
 pub use disturbance::{
     CurrentConfig, CurrentVariation, Disturbance, DisturbanceConfig, WindConfig,
 };

@@ -3,8 +3,9 @@
 //! serially and on the pool.
 
 use searoom_sim::{
-    Action, ActionKind, Autoreset, Batch, BatchError, Env, EnvConfig, EnvError, FamilyParams,
-    ScenarioSource, Shield, ShieldConfig, StepOutcome, next_episode_seed,
+    Action, ActionKind, Autoreset, Batch, BatchError, CountColumn, Env, EnvConfig, EnvError,
+    FamilyParams, FlagColumn, FloatColumn, ScenarioSource, Shield, ShieldConfig, StepOutcome,
+    next_episode_seed,
 };
 
 /// A deterministic action sequence that turns, brakes and accelerates.
@@ -121,6 +122,7 @@ fn compare(
             let row = &obs[i * d..(i + 1) * d];
             assert_eq!(bits(row), bits(&s.obs), "obs of env {i} at step {step}");
         }
+        check_columns(&batch);
         let seeds: Vec<u64> = batch.seeds().collect();
         let expect: Vec<u64> = singles.iter().map(|s| s.seed).collect();
         assert_eq!(seeds, expect);
@@ -129,6 +131,50 @@ fn compare(
         endings > 0,
         "{family}: no episode ended in {steps} steps; the test saw no autoreset"
     );
+}
+
+/// The batch's columns hold exactly its outcomes, zeros where an environment did not step.
+fn check_columns(batch: &Batch) {
+    let cols = batch.columns();
+    for (i, o) in batch.outcomes().iter().enumerate() {
+        let f = |c: FloatColumn| cols.float(c)[i];
+        let b = |c: FlagColumn| cols.flag(c)[i];
+        let k = |c: CountColumn| cols.count(c)[i];
+        match o {
+            None => {
+                assert_eq!(f(FloatColumn::Reward), 0.0);
+                assert!(!b(FlagColumn::Terminated) && !b(FlagColumn::Intervened));
+                assert_eq!((k(CountColumn::Step), cols.executed()[i]), (0, [0.0; 2]));
+            }
+            Some(o) => {
+                assert_eq!(f(FloatColumn::Reward).to_bits(), o.reward.to_bits());
+                assert_eq!(f(FloatColumn::Cost), o.cost);
+                assert_eq!(f(FloatColumn::MinTtcAfter), o.filter.min_ttc_after);
+                assert_eq!(f(FloatColumn::MinDcpa), o.events.min_dcpa);
+                let terms = o.terms.as_array();
+                let raw = o.raw_terms.as_array();
+                for t in 0..terms.len() {
+                    assert_eq!(f(FloatColumn::Term(t)), terms[t]);
+                    assert_eq!(f(FloatColumn::RawTerm(t)), raw[t]);
+                }
+                assert_eq!(b(FlagColumn::Terminated), o.terminated);
+                assert_eq!(b(FlagColumn::Truncated), o.truncated);
+                assert_eq!(b(FlagColumn::Rule16), o.violations.rule16);
+                assert_eq!(b(FlagColumn::Intervened), o.filter.intervened);
+                assert_eq!(b(FlagColumn::TimeLimit), o.events.time_limit);
+                assert_eq!(k(CountColumn::Cones), o.filter.cones as i64);
+                assert_eq!(k(CountColumn::Step), o.events.step as i64);
+                assert_eq!(
+                    cols.commanded()[i],
+                    [o.filter.commanded.x, o.filter.commanded.y]
+                );
+                assert_eq!(
+                    cols.executed()[i],
+                    [o.filter.executed.x, o.filter.executed.y]
+                );
+            }
+        }
+    }
 }
 
 fn bits(x: &[f32]) -> Vec<u32> {
@@ -406,6 +452,8 @@ fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
         }
         crew.step(&actions, &mut obs_crew).unwrap();
         serial.step(&actions, &mut obs_serial).unwrap();
+        check_columns(&crew);
+        check_columns(&serial);
         assert_eq!(bits(&obs_crew), bits(&obs_serial), "step {step}");
         assert_eq!(crew.ended(), serial.ended(), "step {step}");
         endings += crew.ended().iter().filter(|&&e| e).count();
