@@ -252,13 +252,13 @@ pub fn execute_closed_form(
             position += crate::angle::unit(heading) * (mean * h);
             continue;
         }
+        // The heading at the nodes is the piece's start turned by less than half a radian
+        // (PIECE_TURN + PIECE_BEND / 2): one sine per half, series for the turns, and each
+        // piece's start the last one's turned by its whole turn.
+        let (mut s0, mut c0) = heading.sin_cos();
         for k in 0..pieces {
             let t0 = k as f64 * len;
-            // The heading at the nodes is the piece's start turned by less than half a radian
-            // (PIECE_TURN + PIECE_BEND / 2): one sine per piece, series for the turns.
-            let psi0 = heading + t0 * (a + 0.5 * yaw_accel * t0);
             let r_start = a + yaw_accel * t0;
-            let (s0, c0) = psi0.sin_cos();
             for (x, w) in GL_NODES.iter().zip(GL_WEIGHTS) {
                 let tau = 0.5 * len * (1.0 + x);
                 let turn = tau * (r_start + 0.5 * yaw_accel * tau);
@@ -267,6 +267,8 @@ pub fn execute_closed_form(
                 let dir = Vec2::new(c0 * ct - s0 * st, s0 * ct + c0 * st);
                 position += dir * (0.5 * len * w * u);
             }
+            let (st, ct) = sin_cos_small(len * (r_start + 0.5 * yaw_accel * len));
+            (s0, c0) = (s0 * ct + c0 * st, c0 * ct - s0 * st);
         }
         heading += 0.5 * h * (a + b);
     }

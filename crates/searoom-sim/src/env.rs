@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 use searoom_geometry::{Vcs, VelocityObstacle, ttc_unchecked};
 
 use crate::Vec2;
-use crate::angle::{direction_angle, unit, wrap_pi};
+use crate::angle::{unit, wrap_pi};
 use crate::colreg::Encounter;
 use crate::error::SimError;
 use crate::observation::{
@@ -1085,19 +1085,26 @@ impl<F: VelocityFilter> Env<F> {
         let (lo, hi) = vcs.speed_range();
         let goal = world.goal().0;
         let to_goal = goal - own_p;
-        let goal_angle = if to_goal.norm() > 0.0 {
-            wrap_pi(direction_angle(to_goal) - own.state.heading)
-        } else {
-            0.0
-        };
         let fwd = world.heading_unit(0);
         let port = Vec2::new(-fwd.y, fwd.x);
+        // The goal's bearing relative to own heading, as its sine and cosine: the goal's unit
+        // vector in own frame (no angle, so no arctangent and no sine of it).
+        let goal_norm = to_goal.norm();
+        let (goal_sin, goal_cos) = if goal_norm > 0.0 {
+            (
+                port.dot(&to_goal) / goal_norm,
+                fwd.dot(&to_goal) / goal_norm,
+            )
+        } else {
+            (0.0, 1.0)
+        };
         write_own(
             &mut out[..OWN_FEATURES],
             &OwnFeatures {
                 speed: own.state.speed / speed_max,
                 yaw_rate: own.state.yaw_rate / own.preset.yaw_rate_max.max(1e-9),
-                goal_angle,
+                goal_sin,
+                goal_cos,
                 goal_distance: world.events().goal_distance() / self.initial_goal_distance,
                 sog_fwd: own_v.dot(&fwd) / speed_max,
                 sog_port: own_v.dot(&port) / speed_max,

@@ -323,7 +323,8 @@ pub(crate) fn write_slot(
 pub(crate) struct OwnFeatures {
     pub speed: f64,
     pub yaw_rate: f64,
-    pub goal_angle: f64,
+    pub goal_sin: f64,
+    pub goal_cos: f64,
     pub goal_distance: f64,
     pub sog_fwd: f64,
     pub sog_port: f64,
@@ -338,8 +339,8 @@ pub(crate) fn write_own(out: &mut [f32], f: &OwnFeatures) {
     let v = [
         f.speed,
         f.yaw_rate,
-        f.goal_angle.sin(),
-        f.goal_angle.cos(),
+        f.goal_sin,
+        f.goal_cos,
         f.goal_distance,
         f.sog_fwd,
         f.sog_port,
