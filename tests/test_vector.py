@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from typing import Any
 
 import gymnasium as gym
@@ -335,3 +337,15 @@ def test_sb3_bad_input():
 def test_make_sb3_vec_env_falls_back_to_dummy_for_other_ids():
     venv = make_sb3_vec_env("CartPole-v1", 2, seed=0)
     assert isinstance(venv, DummyVecEnv)
+
+
+def test_the_gymnasium_batch_does_not_import_torch():
+    # stable-baselines3 (and with it torch) is imported only when SearoomVecEnv is first used.
+    code = (
+        "import sys, gymnasium as gym, searoom.vector\n"
+        "gym.make_vec('searoom/MultiShip-v0', num_envs=2).reset(seed=0)\n"
+        "assert 'torch' not in sys.modules, 'torch imported'\n"
+        "from searoom.vector import SearoomVecEnv\n"
+        "assert 'torch' in sys.modules and SearoomVecEnv.__name__ == 'SearoomVecEnv'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)

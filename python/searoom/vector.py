@@ -10,7 +10,8 @@ chain of `SearoomEnv.reset`), so a batch reproduces N independent environments.
   registered id: `gymnasium.make_vec(id, num_envs=N)` builds it. Autoreset NEXT_STEP by
   default (`autoreset_mode=AutoresetMode.SAME_STEP` and `DISABLED` are supported); infos are
   dicts of arrays with `_key` masks, the single environment's keys nested the same way.
-- `SearoomVecEnv`: a stable-baselines3 `VecEnv` (same-step autoreset,
+- `SearoomVecEnv`: a stable-baselines3 `VecEnv` (defined, and stable-baselines3 with torch
+  imported, on the first use of the name; same-step autoreset,
   `infos[i]["terminal_observation"]`, `infos[i]["TimeLimit.truncated"]`, `is_success`);
   `make_sb3_vec_env(id, num_envs, seed)` builds it for a registered id.
 
@@ -39,7 +40,8 @@ from searoom.env import (
 )
 from searoom.exceptions import InvalidArgumentError
 
-__all__ = ["SearoomVecEnv", "SearoomVectorEnv", "make_sb3_vec_env", "make_vector_env"]
+# SearoomVecEnv is defined on first use (the module's __getattr__): it imports torch.
+__all__ = ["SearoomVecEnv", "SearoomVectorEnv", "make_sb3_vec_env", "make_vector_env"]  # noqa: F822
 
 # Arguments of SearoomEnv that configure the native environment, with their defaults (the
 # scenario and the render arguments excepted: a native batch does not render).
@@ -329,13 +331,11 @@ class _EnvView:
         return self._batch._native.state(self._index)
 
 
-try:  # stable-baselines3 is an optional dependency (the `train` extra).
+def _define_sb3_vec_env() -> type:
+    """Defines `SearoomVecEnv` on stable-baselines3's `VecEnv`. Deferred to the first use of
+    the name: stable-baselines3 imports torch, which costs seconds and hundreds of MiB that a
+    Gymnasium-only user of this module never needs."""
     from stable_baselines3.common.vec_env import VecEnv as _VecEnv
-except ImportError:  # pragma: no cover - exercised only without the extra
-    _VecEnv = None  # type: ignore[assignment,misc]
-
-
-if _VecEnv is not None:
 
     class SearoomVecEnv(_VecEnv):  # type: ignore[misc,valid-type]
         """
@@ -448,6 +448,25 @@ if _VecEnv is not None:
         def __repr__(self) -> str:
             return f"SearoomVecEnv({self._kwargs.get('scenario')!r}, num_envs={self.num_envs})"
 
+    return SearoomVecEnv
+
+
+def _sb3_vec_env() -> type:
+    """`SearoomVecEnv`, defined (and stable-baselines3 imported) on first use."""
+    cls = globals().get("SearoomVecEnv")
+    if cls is None:
+        try:
+            cls = _define_sb3_vec_env()
+        except ImportError:  # pragma: no cover - exercised only without the extra
+            raise ImportError(
+                "searoom.vector.SearoomVecEnv needs stable-baselines3: "
+                "pip install 'searoom[train]'"
+            ) from None
+        # A module-level name, so that pickle and repr find it where it is imported from.
+        cls.__qualname__ = "SearoomVecEnv"
+        globals()["SearoomVecEnv"] = cls
+    return cls
+
 
 def make_vector_env(
     num_envs: int = 1, *, render_mode: str | None = None, **kwargs: Any
@@ -488,7 +507,7 @@ def make_sb3_vec_env(
     kwargs.update(env_kwargs)
     if kwargs.pop("render_mode", None) is not None:
         raise InvalidArgumentError("render_mode: a stable-baselines3 batch does not render")
-    venv = SearoomVecEnv(num_envs, env_id=env_id, **kwargs)
+    venv = _sb3_vec_env()(num_envs, env_id=env_id, **kwargs)
     if seed is not None:
         venv.seed(seed)
     return venv
@@ -496,7 +515,5 @@ def make_sb3_vec_env(
 
 def __getattr__(name: str) -> Any:
     if name == "SearoomVecEnv":
-        raise ImportError(
-            "searoom.vector.SearoomVecEnv needs stable-baselines3: pip install 'searoom[train]'"
-        )
+        return _sb3_vec_env()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
