@@ -16,6 +16,10 @@ continuous actions drawn before timing:
 - `subproc`: stable-baselines3's `SubprocVecEnv` of `SearoomEnv` (one process per
   environment; run up to `--subproc-max` environments).
 
+The three native implementations of a cell run in five alternating slices (`native_rates`),
+so that the machine's speed changing during a cell moves them together and `rust / gym`
+compares like with like.
+
 `--memory` steps the native Gymnasium batch (N = 256, 8 ships, HIVO) for 10 million env-steps
 and reports resident memory after 100 thousand and after 10 million. `--ppo` compares the
 env-steps per second of stable-baselines3 PPO (the same settings) on `CartPole-v1` and on the
@@ -71,28 +75,73 @@ def action_pool(n: int, seed: int = 0) -> list[np.ndarray]:
     return [rng.uniform(-1, 1, (n, 2)).astype(np.float32) for _ in range(16)]
 
 
-def measure(impl: str, n: int, ships: int, shield: str, seconds: float) -> float:
+NATIVE = ("rust", "gym", "sb3")
+
+
+def native_rates(
+    impls: list[str], n: int, ships: int, shield: str, seconds: float, rounds: int = 5
+) -> dict[str, float]:
+    """Env-steps per second of the native implementations among `impls`, each on its own batch,
+    run in `rounds` alternating slices (the order turned each round) of `seconds / rounds`
+    each: a change of the machine's speed during the cell moves them together, so their ratios
+    hold steadier than their rates."""
     kwargs = env_kwargs(ships, shield)
     pool = action_pool(n)
-    if impl == "rust":
+    clock = time.perf_counter
+    runners: dict[str, Callable[[float], tuple[int, float]]] = {}
+    if "rust" in impls:
         venv = SearoomVectorEnv(n, **kwargs)
         venv.reset(seed=0)
         native = venv._native
         native._bench_steps(2, 1)
-        # Calibrate the step count to the time budget, then time one run inside Rust.
         probe = max(3, int(2000 / max(n, 1)))
-        rate = probe * n / native._bench_steps(probe, 1)
-        steps = max(3, int(rate * seconds / n))
-        return steps * n / native._bench_steps(steps, 2)
-    if impl == "gym":
-        venv = SearoomVectorEnv(n, **kwargs)
-        venv.reset(seed=0)
-        return timed(lambda k: venv.step(pool[k % 16]), n, seconds)
-    if impl == "sb3":
+        rate = [probe * n / native._bench_steps(probe, 1)]
+
+        def rust(budget: float) -> tuple[int, float]:
+            steps = max(3, int(rate[0] * budget / n))
+            elapsed = native._bench_steps(steps, 2)
+            rate[0] = steps * n / elapsed
+            return steps * n, elapsed
+
+        runners["rust"] = rust
+
+    def looped(step: Callable[[int], Any]) -> Callable[[float], tuple[int, float]]:
+        step(0)  # warm up (first-touch of buffers, pool start)
+
+        def run(budget: float) -> tuple[int, float]:
+            start, k = clock(), 0
+            while True:
+                step(k)
+                k += 1
+                elapsed = clock() - start
+                if elapsed >= budget and k >= 3:
+                    return k * n, elapsed
+
+        return run
+
+    if "gym" in impls:
+        gym_env = SearoomVectorEnv(n, **kwargs)
+        gym_env.reset(seed=0)
+        runners["gym"] = looped(lambda k: gym_env.step(pool[k % 16]))
+    if "sb3" in impls:
         sb = SearoomVecEnv(n, **kwargs)
         sb.seed(0)
         sb.reset()
-        return timed(lambda k: sb.step(pool[k % 16]), n, seconds)
+        runners["sb3"] = looped(lambda k: sb.step(pool[k % 16]))
+    order = list(runners)
+    totals = {name: [0, 0.0] for name in order}
+    for r in range(rounds):
+        for name in order[r % len(order) :] + order[: r % len(order)]:
+            steps, elapsed = runners[name](seconds / rounds)
+            totals[name][0] += steps
+            totals[name][1] += elapsed
+    return {name: steps / elapsed for name, (steps, elapsed) in totals.items()}
+
+
+def measure(impl: str, n: int, ships: int, shield: str, seconds: float) -> float:
+    """Env-steps per second of one Python batch of `SearoomEnv`s."""
+    kwargs = env_kwargs(ships, shield)
+    pool = action_pool(n)
     if impl == "sync":
         sync = gym.vector.SyncVectorEnv([lambda: SearoomEnv(**kwargs) for _ in range(n)])
         sync.reset(seed=0)
@@ -117,8 +166,11 @@ def throughput_table(args: argparse.Namespace) -> None:
     for ships in args.ships:
         for shield in args.shields:
             for n in args.sizes:
-                rates: dict[str, float] = {}
+                native = [c for c in cols if c in NATIVE]
+                rates = native_rates(native, n, ships, shield, args.seconds)
                 for impl in cols:
+                    if impl in NATIVE:
+                        continue
                     if impl == "subproc" and n > args.subproc_max:
                         continue
                     if impl in ("sync", "dummy") and n > args.python_max:
