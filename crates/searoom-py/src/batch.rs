@@ -194,10 +194,11 @@ impl PyBatch {
                     .zip(ended)
                     .map(|(o, &e)| o.is_some() && !(same_step && e)),
             );
-            // Rows of environments that did not step are zero in the columns already.
-            let exact = !(same_step && ended.iter().any(|&e| e));
-            let infos = gym_info(py, cols, scratch, exact)?;
-            let final_info = if same_step && ended.iter().any(|&e| e) {
+            let same_step_ends = same_step && ended.iter().any(|&e| e);
+            // Rows of environments that did not step are zero in the columns already; those
+            // that ended in a same-step autoreset are not, and leave the infos' mask.
+            let infos = gym_info(py, cols, scratch, !same_step_ends)?;
+            let final_info = if same_step_ends {
                 scratch.mask.clear();
                 scratch.mask.extend_from_slice(ended);
                 Some(gym_info(py, cols, scratch, false)?)

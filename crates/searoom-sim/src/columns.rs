@@ -38,6 +38,16 @@ pub enum FloatColumn {
 /// Float columns before the reward terms.
 const FLOAT_FIXED: usize = 9;
 
+/// A reward term's index, checked: a term past the last would read the next column.
+fn term(k: usize) -> usize {
+    assert!(
+        k < RewardTerms::COUNT,
+        "reward term {k} is not in 0..{}",
+        RewardTerms::COUNT
+    );
+    k
+}
+
 impl FloatColumn {
     /// Number of float columns.
     pub const COUNT: usize = FLOAT_FIXED + 2 * RewardTerms::COUNT;
@@ -53,8 +63,8 @@ impl FloatColumn {
             Self::Time => 6,
             Self::MinClearance => 7,
             Self::MinDcpa => 8,
-            Self::Term(k) => FLOAT_FIXED + k.min(RewardTerms::COUNT - 1),
-            Self::RawTerm(k) => FLOAT_FIXED + RewardTerms::COUNT + k.min(RewardTerms::COUNT - 1),
+            Self::Term(k) => FLOAT_FIXED + term(k),
+            Self::RawTerm(k) => FLOAT_FIXED + RewardTerms::COUNT + term(k),
         }
     }
 }
