@@ -320,6 +320,21 @@ class Batch:
         self, actions: NDArray[Any]
     ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_]]:
         """Steps every environment: (obs, rewards, terminated, truncated)."""
+    def step_gym(
+        self, actions: NDArray[Any]
+    ) -> tuple[
+        NDArray[np.float32],
+        NDArray[np.float64],
+        NDArray[np.bool_],
+        NDArray[np.bool_],
+        dict[str, Any],
+        dict[str, Any] | None,
+    ]:
+        """One step for Gymnasium: (obs, rewards, terminated, truncated, infos, final_info)."""
+    def step_sb3(
+        self, actions: NDArray[Any]
+    ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_], list[dict[str, Any]]]:
+        """One step for stable-baselines3: (obs, rewards, dones, infos)."""
     def gym_infos(self) -> tuple[dict[str, Any], dict[str, Any] | None]:
         """The last step's infos in Gymnasium's vector layout: (infos, final_info)."""
     def ended(self) -> NDArray[np.bool_]:

@@ -16,9 +16,11 @@ continuous actions drawn before timing:
 - `subproc`: stable-baselines3's `SubprocVecEnv` of `SearoomEnv` (one process per
   environment; run up to `--subproc-max` environments).
 
-The three native implementations of a cell run in five alternating slices (`native_rates`),
-so that the machine's speed changing during a cell moves them together and `rust / gym`
-compares like with like.
+The three native implementations of a cell run in ten alternating slices (`native_rates`),
+so that the machine's speed changing during a cell moves them together; `rust` steps the
+`gym` env's own batch, so both see the same episodes at the same phase, and every batch is
+first stepped through about two episodes, so that its environments no longer meet their
+traffic together. `rust / gym` compares like with like.
 
 `--memory` steps the native Gymnasium batch (N = 256, 8 ships, HIVO) for 10 million env-steps
 and reports resident memory after 100 thousand and after 10 million. `--ppo` compares the
@@ -78,22 +80,35 @@ def action_pool(n: int, seed: int = 0) -> list[np.ndarray]:
 NATIVE = ("rust", "gym", "sb3")
 
 
+def warm_up(native: Any, n: int, steps: int = 1500, seconds: float = 3.0) -> None:
+    """Steps a freshly reset batch through about two episodes (or `seconds`), so that its
+    environments no longer start and meet their traffic together and a slice of the timed
+    run sees the mix of phases that a long run does."""
+    start, done = time.perf_counter(), 0
+    while done < steps and time.perf_counter() - start < seconds:
+        native._bench_steps(50, done)
+        done += 50
+
+
 def native_rates(
-    impls: list[str], n: int, ships: int, shield: str, seconds: float, rounds: int = 5
+    impls: list[str], n: int, ships: int, shield: str, seconds: float, rounds: int = 10
 ) -> dict[str, float]:
-    """Env-steps per second of the native implementations among `impls`, each on its own batch,
-    run in `rounds` alternating slices (the order turned each round) of `seconds / rounds`
-    each: a change of the machine's speed during the cell moves them together, so their ratios
-    hold steadier than their rates."""
+    """Env-steps per second of the native implementations among `impls` (`rust` on the `gym`
+    batch, `sb3` on its own), run in `rounds` alternating slices (the order turned each round)
+    of `seconds / rounds` each: a change of the machine's speed during the cell moves them
+    together, so their ratios hold steadier than their rates."""
     kwargs = env_kwargs(ships, shield)
     pool = action_pool(n)
     clock = time.perf_counter
     runners: dict[str, Callable[[float], tuple[int, float]]] = {}
+    # The pure-Rust loop steps the Gymnasium env's own batch, in slices between the Python
+    # loop's: both see the same episodes at the same phase (the cost of a step follows the
+    # episodes' encounters, and a batch reset at once starts them all in step).
+    gym_env = SearoomVectorEnv(n, **kwargs)
+    gym_env.reset(seed=0)
+    native = gym_env._native
+    warm_up(native, n)
     if "rust" in impls:
-        venv = SearoomVectorEnv(n, **kwargs)
-        venv.reset(seed=0)
-        native = venv._native
-        native._bench_steps(2, 1)
         probe = max(3, int(2000 / max(n, 1)))
         rate = [probe * n / native._bench_steps(probe, 1)]
 
@@ -120,13 +135,12 @@ def native_rates(
         return run
 
     if "gym" in impls:
-        gym_env = SearoomVectorEnv(n, **kwargs)
-        gym_env.reset(seed=0)
         runners["gym"] = looped(lambda k: gym_env.step(pool[k % 16]))
     if "sb3" in impls:
         sb = SearoomVecEnv(n, **kwargs)
         sb.seed(0)
         sb.reset()
+        warm_up(sb._native, n)
         runners["sb3"] = looped(lambda k: sb.step(pool[k % 16]))
     order = list(runners)
     totals = {name: [0, 0.0] for name in order}

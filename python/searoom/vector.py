@@ -243,8 +243,9 @@ class SearoomVectorEnv(VectorEnv):
         self, actions: Any
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """One decision interval of every environment (see the class docs)."""
-        obs, rewards, terminated, truncated = self._native.step(_as_actions(actions))
-        infos, final_info = self._native.gym_infos()
+        obs, rewards, terminated, truncated, infos, final_info = self._native.step_gym(
+            _as_actions(actions)
+        )
         if final_info is not None:  # same-step autoreset: the ended episodes' last step
             ended = self._native.ended()
             final_obs = np.full(self.num_envs, None, dtype=object)
@@ -409,9 +410,7 @@ def _define_sb3_vec_env() -> type:
             if self._actions is None:
                 raise InvalidArgumentError("step_wait called without step_async")
             actions, self._actions = self._actions, None
-            obs, rewards, terminated, truncated = self._native.step(actions)
-            infos = self._native.sb3_infos()
-            return obs, rewards.astype(np.float32), terminated | truncated, infos
+            return self._native.step_sb3(actions)
 
         def close(self) -> None:
             """Nothing to release: the native batch is freed with the object."""
@@ -459,8 +458,7 @@ def _sb3_vec_env() -> type:
             cls = _define_sb3_vec_env()
         except ImportError:  # pragma: no cover - exercised only without the extra
             raise ImportError(
-                "searoom.vector.SearoomVecEnv needs stable-baselines3: "
-                "pip install 'searoom[train]'"
+                "searoom.vector.SearoomVecEnv needs stable-baselines3: pip install 'searoom[train]'"
             ) from None
         # A module-level name, so that pickle and repr find it where it is imported from.
         cls.__qualname__ = "SearoomVecEnv"

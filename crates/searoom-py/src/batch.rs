@@ -9,19 +9,18 @@ use numpy::{
 };
 use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::{PyDict, PyList};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use searoom_sim::{
-    Action, ActionKind, Autoreset, Batch, CountColumn, DISCRETE_ACTIONS, EnvConfig, EnvState,
-    FamilyParams, FlagColumn, FloatColumn, OutcomeColumns, RewardTerms, ScenarioSource,
-    ShieldConfig,
+    Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
+    FlagColumn, FloatColumn, ScenarioSource, ShieldConfig,
 };
 
 use crate::convert::describe;
 use crate::env::{from_json, state_dict};
 use crate::error::{Error, Result, guard};
+use crate::infos::{GymInfo, StepArrays, StepTuple, fill_sb3, gym_infos, prepare_sb3};
 
 fn autoreset_from_name(name: &str) -> Result<Autoreset> {
     match name {
@@ -52,9 +51,8 @@ pub(crate) struct PyBatch {
     obs: Vec<f32>,
     actions: Vec<Action>,
     state: EnvState,
-    /// Scratch of `gym_infos`: the environments an info covers, and the masked copies of
-    /// columns where rows outside that mask are not already zero.
-    scratch: Scratch,
+    /// Scratch of the infos: the environments an info covers.
+    mask: Vec<bool>,
 }
 
 #[pymethods]
@@ -93,7 +91,7 @@ impl PyBatch {
                 params,
                 obs,
                 state: EnvState::default(),
-                scratch: Scratch::default(),
+                mask: Vec::new(),
             })
         })
     }
@@ -140,9 +138,28 @@ impl PyBatch {
 
     /// Steps every environment; `actions` is a float32/float64 array of shape (N, 2) in
     /// [-1, 1] (continuous) or an integer array of shape (N,) (discrete). Returns (obs,
-    /// rewards float64, terminated, truncated), each a new array; `info()` has the rest.
-    #[allow(clippy::type_complexity)] // the Gymnasium step tuple
+    /// rewards float64, terminated, truncated), each a new array; `gym_infos()` and
+    /// `sb3_infos()` have the rest.
     fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> Result<StepTuple<'py>> {
+        guard(|| {
+            let kind = self.batch.action_kind();
+            read_actions(actions, kind, &mut self.actions)?;
+            let n = self.batch.num_envs();
+            let d = self.obs.len();
+            let out = self.run_step(py, |py| StepArrays::prepare(py, n, d))?;
+            out.fill(&self.batch, &self.obs)
+        })
+    }
+
+    /// One step for Gymnasium's `VectorEnv.step`: `(obs, rewards, terminated, truncated,
+    /// infos, final_info)` as `step()` and `gym_infos()` give them, every returned object made
+    /// while the crew's helpers step (so their cost overlaps the step's).
+    #[allow(clippy::type_complexity)]
+    fn step_gym<'py>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
@@ -151,24 +168,74 @@ impl PyBatch {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyDict>,
+        Option<Bound<'py, PyDict>>,
     )> {
         guard(|| {
             let kind = self.batch.action_kind();
             read_actions(actions, kind, &mut self.actions)?;
-            let Self {
-                batch,
-                obs,
-                actions,
-                ..
-            } = self;
-            py.detach(|| guard(|| Ok(batch.step(actions, obs)?)))?;
+            let n = self.batch.num_envs();
+            let d = self.obs.len();
+            let (arrays, info) = self.run_step(py, |py| {
+                Ok((StepArrays::prepare(py, n, d)?, GymInfo::prepare(py, n)?))
+            })?;
+            let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch, &self.obs)?;
+            let (infos, final_info) = gym_infos(py, &self.batch, info, &mut self.mask)?;
+            Ok((obs, rewards, terminated, truncated, infos, final_info))
+        })
+    }
+
+    /// One step for stable-baselines3's `VecEnv.step_wait`: `(obs, rewards float32, dones,
+    /// infos)`, `infos` as `sb3_infos()` gives it; made while the helpers step.
+    #[allow(clippy::type_complexity)]
+    fn step_sb3<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> Result<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyList>,
+    )> {
+        guard(|| {
+            let kind = self.batch.action_kind();
+            read_actions(actions, kind, &mut self.actions)?;
+            let n = self.batch.num_envs();
+            let d = self.obs.len();
+            let (obs, rewards, dones, list) = self.run_step(py, |py| {
+                Ok((
+                    PyArray1::<f32>::zeros(py, d, false),
+                    PyArray1::<f32>::zeros(py, n, false),
+                    PyArray1::<bool>::zeros(py, n, false),
+                    prepare_sb3(py, n)?,
+                ))
+            })?;
             let cols = self.batch.columns();
-            Ok((
-                self.observations(py)?,
-                PyArray1::from_slice(py, cols.float(FloatColumn::Reward)),
-                PyArray1::from_slice(py, cols.flag(FlagColumn::Terminated)),
-                PyArray1::from_slice(py, cols.flag(FlagColumn::Truncated)),
-            ))
+            obs.readwrite().as_slice_mut()?.copy_from_slice(&self.obs);
+            for (r, &x) in rewards
+                .readwrite()
+                .as_slice_mut()?
+                .iter_mut()
+                .zip(cols.float(FloatColumn::Reward))
+            {
+                *r = x as f32;
+            }
+            let (term, trunc) = (
+                cols.flag(FlagColumn::Terminated),
+                cols.flag(FlagColumn::Truncated),
+            );
+            for ((done, &a), &b) in dones
+                .readwrite()
+                .as_slice_mut()?
+                .iter_mut()
+                .zip(term)
+                .zip(trunc)
+            {
+                *done = a || b;
+            }
+            fill_sb3(&list, &self.batch)?;
+            Ok((obs.reshape([n, d / n])?, rewards, dones, list))
         })
     }
 
@@ -183,29 +250,8 @@ impl PyBatch {
         py: Python<'py>,
     ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
         guard(|| {
-            let Self { batch, scratch, .. } = self;
-            let outs = batch.outcomes();
-            let ended = batch.ended();
-            let same_step = batch.autoreset() == Autoreset::SameStep;
-            let cols = batch.columns();
-            scratch.mask.clear();
-            scratch.mask.extend(
-                outs.iter()
-                    .zip(ended)
-                    .map(|(o, &e)| o.is_some() && !(same_step && e)),
-            );
-            let same_step_ends = same_step && ended.iter().any(|&e| e);
-            // Rows of environments that did not step are zero in the columns already; those
-            // that ended in a same-step autoreset are not, and leave the infos' mask.
-            let infos = gym_info(py, cols, scratch, !same_step_ends)?;
-            let final_info = if same_step_ends {
-                scratch.mask.clear();
-                scratch.mask.extend_from_slice(ended);
-                Some(gym_info(py, cols, scratch, false)?)
-            } else {
-                None
-            };
-            Ok((infos, final_info))
+            let info = GymInfo::prepare(py, self.batch.num_envs())?;
+            gym_infos(py, &self.batch, info, &mut self.mask)
         })
     }
 
@@ -230,28 +276,8 @@ impl PyBatch {
     /// `is_success` (goal reached). Built here so no Python loop runs over the batch.
     fn sb3_infos<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyList>> {
         guard(|| {
-            let d = self.batch.observation_len();
-            let list = PyList::empty(py);
-            let fin = self.batch.final_obs();
-            for (i, (o, &ended)) in self
-                .batch
-                .outcomes()
-                .iter()
-                .zip(self.batch.ended())
-                .enumerate()
-            {
-                let info = PyDict::new(py);
-                if let (true, Some(o)) = (ended, o) {
-                    let last = PyArray1::from_slice(py, &fin[i * d..(i + 1) * d]);
-                    info.set_item(intern!(py, "terminal_observation"), last)?;
-                    info.set_item(
-                        intern!(py, "TimeLimit.truncated"),
-                        o.truncated && !o.terminated,
-                    )?;
-                    info.set_item(intern!(py, "is_success"), o.events.goal_reached)?;
-                }
-                list.append(info)?;
-            }
+            let list = prepare_sb3(py, self.batch.num_envs())?;
+            fill_sb3(&list, &self.batch)?;
             Ok(list)
         })
     }
@@ -375,6 +401,35 @@ impl PyBatch {
 }
 
 impl PyBatch {
+    /// Starts a step with `self.actions`, runs `prepare` with the GIL while the crew's
+    /// helpers step (the objects the step returns), then finishes the step with the GIL
+    /// released. A failed `prepare` is the error; the step still completes, unread, and
+    /// leaves the batch poisoned.
+    fn run_step<'py, T>(
+        &mut self,
+        py: Python<'py>,
+        prepare: impl FnOnce(Python<'py>) -> Result<T>,
+    ) -> Result<T> {
+        let Self {
+            batch,
+            obs,
+            actions,
+            ..
+        } = self;
+        let stepping = batch.begin_step(actions, obs)?;
+        match prepare(py) {
+            Ok(prepared) => {
+                py.detach(|| guard(|| Ok(stepping.finish()?)))?;
+                Ok(prepared)
+            }
+            // The step completes unread, and leaves the batch poisoned.
+            Err(e) => {
+                py.detach(|| drop(stepping));
+                Err(e)
+            }
+        }
+    }
+
     fn observations<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f32>>> {
         let d = self.batch.observation_len();
         let flat = PyArray1::from_slice(py, &self.obs);
@@ -459,155 +514,4 @@ fn read_actions(obj: &Bound<'_, PyAny>, kind: ActionKind, out: &mut [Action]) ->
         }
     }
     Ok(())
-}
-
-/// Scratch buffers of `gym_infos`.
-#[derive(Default)]
-struct Scratch {
-    mask: Vec<bool>,
-    floats: Vec<f64>,
-    flags: Vec<bool>,
-    counts: Vec<i64>,
-    pairs: Vec<f64>,
-}
-
-/// `column` as a new array, zero outside `mask` (already so when `exact`).
-fn masked<'py, T: numpy::Element + Copy + Default>(
-    py: Python<'py>,
-    column: &[T],
-    mask: &[bool],
-    exact: bool,
-    scratch: &mut Vec<T>,
-) -> Bound<'py, PyArray1<T>> {
-    if exact {
-        return PyArray1::from_slice(py, column);
-    }
-    scratch.clear();
-    scratch.extend(
-        column
-            .iter()
-            .zip(mask)
-            .map(|(&x, &m)| if m { x } else { T::default() }),
-    );
-    PyArray1::from_slice(py, scratch)
-}
-
-/// The single environment's info keys batched over the environments of `scratch.mask` (see
-/// `PyBatch::gym_infos`), one new array per key copied from the batch's columns; an empty dict
-/// when the mask is empty. `exact`: rows outside the mask are zero in the columns.
-fn gym_info<'py>(
-    py: Python<'py>,
-    cols: &OutcomeColumns,
-    scratch: &mut Scratch,
-    exact: bool,
-) -> Result<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    if !scratch.mask.iter().any(|&m| m) {
-        return Ok(d);
-    }
-    let n = scratch.mask.len();
-    let Scratch {
-        mask,
-        floats,
-        flags,
-        counts,
-        pairs,
-    } = scratch;
-    let mask = &*mask;
-    let m = PyArray1::from_slice(py, mask);
-    let read_only = PyDict::new(py);
-    read_only.set_item(intern!(py, "write"), false)?;
-    m.call_method(intern!(py, "setflags"), (), Some(&read_only))?;
-    // Each key with its `_key` mask (both interned: the key set is fixed).
-    macro_rules! put {
-        ($dict:expr, $key:literal, $value:expr) => {{
-            $dict.set_item(intern!(py, $key), $value)?;
-            $dict.set_item(intern!(py, concat!("_", $key)), &m)?;
-        }};
-    }
-    let mut f = |c: FloatColumn| masked(py, cols.float(c), mask, exact, floats);
-    let (names, masks) = term_key_pairs(py);
-    for (raw, column) in [
-        (false, FloatColumn::Term as fn(usize) -> FloatColumn),
-        (true, FloatColumn::RawTerm),
-    ] {
-        let sub = PyDict::new(py);
-        for (k, (name, mask_name)) in names.iter().zip(masks).enumerate() {
-            sub.set_item(name.bind(py), f(column(k)))?;
-            sub.set_item(mask_name.bind(py), &m)?;
-        }
-        if raw {
-            put!(d, "reward_terms_raw", sub);
-        } else {
-            put!(d, "reward_terms", sub);
-        }
-    }
-    put!(d, "cost", f(FloatColumn::Cost));
-    let mut b = |c: FlagColumn| masked(py, cols.flag(c), mask, exact, flags);
-    let violations = PyDict::new(py);
-    put!(violations, "rule14", b(FlagColumn::Rule14));
-    put!(violations, "rule15", b(FlagColumn::Rule15));
-    put!(violations, "rule16", b(FlagColumn::Rule16));
-    put!(violations, "rule17", b(FlagColumn::Rule17));
-    put!(d, "violations", violations);
-
-    let mut pair = |v: &[[f64; 2]]| {
-        let flat = if exact {
-            v.as_flattened()
-        } else {
-            pairs.clear();
-            pairs.extend(
-                v.iter()
-                    .zip(mask)
-                    .flat_map(|(x, &keep)| if keep { *x } else { [0.0; 2] }),
-            );
-            &pairs[..]
-        };
-        PyArray1::from_slice(py, flat).reshape([n, 2])
-    };
-    let shield = PyDict::new(py);
-    put!(shield, "intervened", b(FlagColumn::Intervened));
-    put!(shield, "commanded", pair(cols.commanded())?);
-    put!(shield, "executed", pair(cols.executed())?);
-    put!(shield, "correction", f(FloatColumn::Correction));
-    put!(shield, "infeasible", b(FlagColumn::Infeasible));
-    put!(shield, "rules_relaxed", b(FlagColumn::RulesRelaxed));
-    put!(shield, "stand_on_held", b(FlagColumn::StandOnHeld));
-    put!(shield, "min_ttc_before", f(FloatColumn::MinTtcBefore));
-    put!(shield, "min_ttc_after", f(FloatColumn::MinTtcAfter));
-    let mut i = |c: CountColumn| masked(py, cols.count(c), mask, exact, counts);
-    put!(shield, "n_cones", i(CountColumn::Cones));
-    put!(shield, "n_rules", i(CountColumn::Rules));
-    put!(d, "shield", shield);
-
-    put!(d, "collision", b(FlagColumn::Collision));
-    put!(d, "collisions", i(CountColumn::Collisions));
-    put!(d, "near_miss", b(FlagColumn::NearMiss));
-    put!(d, "near_misses", i(CountColumn::NearMisses));
-    put!(d, "goal_reached", b(FlagColumn::GoalReached));
-    put!(d, "out_of_bounds", b(FlagColumn::OutOfBounds));
-    put!(d, "time_limit", b(FlagColumn::TimeLimit));
-    put!(d, "goal_distance", f(FloatColumn::GoalDistance));
-    put!(d, "step", i(CountColumn::Step));
-    put!(d, "time", f(FloatColumn::Time));
-    put!(d, "min_clearance", f(FloatColumn::MinClearance));
-    put!(d, "min_dcpa", f(FloatColumn::MinDcpa));
-    Ok(d)
-}
-
-/// Interned keys: the reward term names and their `_name` masks.
-type TermKeys = (Vec<Py<PyString>>, Vec<Py<PyString>>);
-
-/// The reward term names and their `_name` mask keys, interned once.
-fn term_key_pairs(py: Python<'_>) -> &'static TermKeys {
-    static KEYS: PyOnceLock<TermKeys> = PyOnceLock::new();
-    KEYS.get_or_init(py, || {
-        let names = RewardTerms::NAMES
-            .iter()
-            .map(|n| PyString::intern(py, n).unbind());
-        let masks = RewardTerms::NAMES
-            .iter()
-            .map(|n| PyString::intern(py, &format!("_{n}")).unbind());
-        (names.collect(), masks.collect())
-    })
 }

@@ -102,6 +102,13 @@ impl From<SimError> for Error {
     }
 }
 
+/// A fresh array that is not contiguous: never, unless numpy changes.
+impl From<numpy::AsSliceError> for Error {
+    fn from(e: numpy::AsSliceError) -> Self {
+        Error::Py(e.into())
+    }
+}
+
 impl From<PyErr> for Error {
     fn from(e: PyErr) -> Self {
         Error::Py(e)

@@ -11,6 +11,7 @@ mod convert;
 mod disc;
 mod env;
 mod error;
+mod infos;
 mod render;
 mod safety;
 mod select;

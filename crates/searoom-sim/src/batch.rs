@@ -377,6 +377,20 @@ impl Batch {
     /// Steps every environment with `actions[i]` and writes the observations into `obs_out`
     /// (`N x obs_len`). Every action is checked first: on a bad one nothing has stepped.
     pub fn step(&mut self, actions: &[Action], obs_out: &mut [f32]) -> Result<(), BatchError> {
+        self.begin_step(actions, obs_out)?.finish()
+    }
+
+    /// Starts a step as [`Batch::step`] and returns at once: on the crew, the helpers are
+    /// already stepping when this returns, and [`Stepping::finish`] adds the caller and waits
+    /// for the rest. What the caller does in between (building the objects a step returns)
+    /// overlaps the helpers' work. Below the work threshold every environment steps in
+    /// `finish`. Dropping the [`Stepping`] unfinished completes the step and leaves the batch
+    /// poisoned, since its results were not read.
+    pub fn begin_step<'a>(
+        &'a mut self,
+        actions: &'a [Action],
+        obs_out: &'a mut [f32],
+    ) -> Result<Stepping<'a>, BatchError> {
         if self.poisoned {
             return Err(BatchError::Poisoned);
         }
@@ -407,9 +421,6 @@ impl Batch {
                 });
             }
         }
-        // Cleared by a step that returns: a panic inside leaves the flag set.
-        self.poisoned = true;
-        let parallel = self.parallel();
         let job = Job {
             slots: self.slots.as_mut_ptr(),
             outcomes: self.outcomes.as_mut_ptr(),
@@ -422,21 +433,80 @@ impl Batch {
             source: &self.source,
             autoreset: self.autoreset,
         };
-        let failed = if parallel {
+        let crew = if self.parallel() {
             let crew = crew_for(&mut self.crew, self.threads, n)?;
             // SAFETY: `job` points into buffers of length `n` (times `obs_len` for the rows)
-            // borrowed by this call, and the crew returns only after every index has been
-            // stepped, each by one thread.
-            unsafe { crew.step(job) }
+            // that the returned `Stepping` borrows, and it joins the crew before it lets them
+            // go (in `finish` or on drop); the spans hand out each index to one thread.
+            unsafe { crew.start(job) };
+            true
         } else {
-            // SAFETY: as above, on this thread alone.
-            unsafe { job.run(0..n) }
+            false
         };
+        // Cleared by a step that finishes: a panic inside, or a drop, leaves the flag set.
+        self.poisoned = true;
+        Ok(Stepping {
+            batch: self,
+            job,
+            crew,
+            joined: false,
+            _buffers: std::marker::PhantomData,
+        })
+    }
+}
+
+/// A step started by [`Batch::begin_step`]: it borrows the batch and the step's buffers until
+/// it is finished (or dropped, which finishes it and discards its results).
+pub struct Stepping<'a> {
+    batch: &'a mut Batch,
+    job: Job,
+    /// Whether the step runs on the crew (started), else on the caller in `finish`.
+    crew: bool,
+    joined: bool,
+    _buffers: std::marker::PhantomData<(&'a [Action], &'a mut [f32])>,
+}
+
+// SAFETY: a `Stepping` holds the batch and the step's buffers borrowed mutably, as `&mut`
+// references would be (which are `Send`); the job's pointers are into those.
+unsafe impl Send for Stepping<'_> {}
+
+impl Stepping<'_> {
+    /// Steps the caller's share, waits for the helpers and reports the step: the first error
+    /// by environment index, or a panic of any world re-raised here.
+    pub fn finish(mut self) -> Result<(), BatchError> {
+        let failed = self.join();
         if let Some((index, e)) = failed {
             return Err(e.at(index));
         }
-        self.poisoned = false;
+        self.batch.poisoned = false;
         Ok(())
+    }
+
+    fn join(&mut self) -> Option<(usize, SlotError)> {
+        self.joined = true;
+        let n = self.batch.num_envs;
+        if self.crew {
+            let crew = self
+                .batch
+                .crew
+                .as_ref()
+                .expect("a started step has its crew");
+            // SAFETY: the crew was started with this job, whose buffers this borrows.
+            unsafe { crew.join() }
+        } else {
+            // SAFETY: the job's buffers are borrowed by `self`, on this thread alone.
+            unsafe { self.job.run(0..n) }
+        }
+    }
+}
+
+impl Drop for Stepping<'_> {
+    fn drop(&mut self) {
+        if !self.joined {
+            // The helpers may still write into the buffers: finish before they are let go.
+            // A panic of a world is dropped with the results; the batch stays poisoned.
+            let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.join()));
+        }
     }
 }
 
@@ -746,14 +816,13 @@ impl Crew {
         })
     }
 
-    /// Steps every environment of `job` on the crew; re-raises a panic of any.
+    /// Hands `job` to the crew: the helpers start on it at once.
     ///
     /// # Safety
     /// `job` must point at buffers holding the crew's `num_envs` environments that nothing
-    /// else touches until this returns.
-    unsafe fn step(&self, job: Job) -> Option<(usize, SlotError)> {
+    /// else touches until [`Crew::join`] returns.
+    unsafe fn start(&self, job: Job) {
         let sh = &self.shared;
-        let n = sh.homes.last().map_or(0, |h| h.1);
         sh.done.store(0, Ordering::Release);
         *lock(&sh.job) = Some(job);
         for (span, &(lo, hi)) in sh.spans.iter().zip(&sh.homes) {
@@ -767,6 +836,16 @@ impl Crew {
             // A helper seeing this generation as already seen still finds the spans.
             self.pool.spawn(move || shared.helper(thread, generation));
         }
+    }
+
+    /// Steps the caller's share of the started job and waits for the rest; re-raises a panic
+    /// of any world.
+    ///
+    /// # Safety
+    /// Only after [`Crew::start`], once per start.
+    unsafe fn join(&self) -> Option<(usize, SlotError)> {
+        let sh = &self.shared;
+        let n = sh.homes.last().map_or(0, |h| h.1);
         sh.work(0);
         let mut spins = 0u32;
         while sh.done.load(Ordering::Acquire) < n {
@@ -860,6 +939,39 @@ mod tests {
         let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
         b.reset(&seeds, &mut obs).unwrap();
         (b, obs)
+    }
+
+    /// A step begun and finished later is the step: the caller's work in between (here a
+    /// sleep, as long as the helper needs for its whole share) changes nothing, serial or on
+    /// the crew; a step dropped unfinished still completes, and poisons the batch.
+    #[test]
+    fn a_begun_step_finishes_as_a_step_and_an_abandoned_one_poisons() {
+        for (n, threads) in [(64, 2), (64, 1), (5, 2)] {
+            let (mut a, mut obs_a) = crew_batch(n, threads);
+            let (mut b, mut obs_b) = crew_batch(n, threads);
+            let actions: Vec<Action> = (0..n)
+                .map(|i| Action::Continuous([(i as f64 * 0.37).sin(), (i as f64 * 0.11).cos()]))
+                .collect();
+            for k in 0..30 {
+                a.step(&actions, &mut obs_a).unwrap();
+                let stepping = b.begin_step(&actions, &mut obs_b).unwrap();
+                if k % 3 == 0 {
+                    std::thread::sleep(Duration::from_micros(300));
+                }
+                stepping.finish().unwrap();
+                assert_eq!(obs_a, obs_b, "n {n} threads {threads} step {k}");
+                assert_eq!(a.outcomes(), b.outcomes());
+            }
+            let before: Vec<u64> = b.seeds().collect();
+            drop(b.begin_step(&actions, &mut obs_b).unwrap());
+            assert_eq!(b.step(&actions, &mut obs_b), Err(BatchError::Poisoned));
+            // The abandoned step ran: its episodes moved on (the observations changed).
+            a.step(&actions, &mut obs_a).unwrap();
+            assert_eq!(obs_a, obs_b, "the dropped step completed");
+            let seeds: Vec<Option<u64>> = before.iter().map(|&s| Some(s)).collect();
+            b.reset(&seeds, &mut obs_b).unwrap();
+            b.step(&actions, &mut obs_b).unwrap();
+        }
     }
 
     /// A panic in one world on the crew comes back to the caller as that panic, leaves the

@@ -52,7 +52,8 @@ impl FloatColumn {
     /// Number of float columns.
     pub const COUNT: usize = FLOAT_FIXED + 2 * RewardTerms::COUNT;
 
-    fn index(self) -> usize {
+    /// The column's place in [`OutcomeColumns::float_block`].
+    pub fn index(self) -> usize {
         match self {
             Self::Reward => 0,
             Self::Cost => 1,
@@ -238,6 +239,22 @@ impl OutcomeColumns {
     pub fn count(&self, c: CountColumn) -> &[i64] {
         let k = c as usize;
         &self.counts[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Every float column, one after another in the order of [`FloatColumn::index`]
+    /// (`COUNT x N`).
+    pub fn float_block(&self) -> &[f64] {
+        &self.floats
+    }
+
+    /// Every flag column, in the order of [`FlagColumn`] (`COUNT x N`).
+    pub fn flag_block(&self) -> &[bool] {
+        &self.flags
+    }
+
+    /// Every count column, in the order of [`CountColumn`] (`COUNT x N`).
+    pub fn count_block(&self) -> &[i64] {
+        &self.counts
     }
 
     /// The shield's commanded velocities (east, north).

@@ -136,6 +136,27 @@ fn compare(
 /// The batch's columns hold exactly its outcomes, zeros where an environment did not step.
 fn check_columns(batch: &Batch) {
     let cols = batch.columns();
+    // The blocks are the columns one after another, in the order of their indices.
+    let n = batch.num_envs();
+    let (floats, flags, counts) = (cols.float_block(), cols.flag_block(), cols.count_block());
+    assert_eq!(floats.len(), FloatColumn::COUNT * n);
+    for c in [
+        FloatColumn::Reward,
+        FloatColumn::MinDcpa,
+        FloatColumn::Term(3),
+        FloatColumn::RawTerm(10),
+    ] {
+        assert_eq!(&floats[c.index() * n..(c.index() + 1) * n], cols.float(c));
+    }
+    for (k, c) in [(1, FlagColumn::Truncated), (14, FlagColumn::TimeLimit)] {
+        assert_eq!((c as usize, &flags[k * n..(k + 1) * n]), (k, cols.flag(c)));
+    }
+    for (k, c) in [(0, CountColumn::Cones), (4, CountColumn::Step)] {
+        assert_eq!(
+            (c as usize, &counts[k * n..(k + 1) * n]),
+            (k, cols.count(c))
+        );
+    }
     for (i, o) in batch.outcomes().iter().enumerate() {
         let f = |c: FloatColumn| cols.float(c)[i];
         let b = |c: FlagColumn| cols.flag(c)[i];
