@@ -497,6 +497,13 @@ pub struct Hivo {
 
 /// The checks every constructor makes, in the order they report.
 fn check_inputs(p: Vec2, v_r: Vec2, v_o: Vec2, r: f64, horizon: f64) -> Result<()> {
+    // One test for the common case (a shield builds a cone per contact per step): a finite
+    // sum means finite terms; a sum that is not finite goes through the checks one by one,
+    // which name the bad input (or pass, when finite terms merely overflowed the sum).
+    let sum = p.x + p.y + v_r.x + v_r.y + v_o.x + v_o.y + r;
+    if sum.is_finite() && r >= 0.0 && horizon >= 0.0 {
+        return Ok(());
+    }
     finite_vec("v_o", v_o)?;
     finite_vec("p", p)?;
     non_negative("r", r)?;

@@ -37,7 +37,7 @@ pub use disc::{
 };
 pub use error::{GeometryError, Result};
 pub use rule::Wedge;
-pub use safety::{AdaptiveRadius, collision_distance, d_safe, decay};
+pub use safety::{AdaptiveRadius, collision_distance, d_safe, d_safe_unchecked, decay};
 pub use select::{
     FALLBACK_GRID, SafeVelocity, SelectionScratch, min_time_to_collision, safe_velocity,
     safe_velocity_with_rules, safe_velocity_with_rules_untimed,

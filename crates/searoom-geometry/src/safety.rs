@@ -28,7 +28,14 @@ pub fn d_safe(r_or: f64, v_or: f64, t: f64, a_o_max: f64) -> Result<f64> {
         non_negative("t", t)?,
         non_negative("a_o_max", a_o_max)?,
     );
-    Ok(r + v * t + 0.5 * a * t * t)
+    Ok(d_safe_unchecked(r, v, t, a))
+}
+
+/// [`d_safe`] without validation, for inputs checked where they were set (a simulation's
+/// validated state and configuration): the same value for valid inputs, garbage for others.
+#[inline]
+pub fn d_safe_unchecked(r_or: f64, v_or: f64, t: f64, a_o_max: f64) -> f64 {
+    r_or + v_or * t + 0.5 * a_o_max * t * t
 }
 
 /// Collision distance, eq. 5: `d_c = d_RO - r_OR` (negative when the discs overlap).

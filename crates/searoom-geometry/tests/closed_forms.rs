@@ -4,8 +4,8 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
 
 use searoom_geometry::{
     AdaptiveRadius, Cone, ConeKind, GeometryError, Hivo, KinematicLimits, SelectionScratch, Vcs,
-    Vec2, VelocityObstacle, collision_distance, cpa, d_safe, min_distance, safe_velocity,
-    time_to_collision,
+    Vec2, VelocityObstacle, collision_distance, cpa, d_safe, d_safe_unchecked, min_distance,
+    safe_velocity, time_to_collision,
 };
 
 fn v(x: f64, y: f64) -> Vec2 {
@@ -323,6 +323,17 @@ fn d_safe_eq_4() {
         Err(GeometryError::NonFinite { name: "v_or" })
     ));
     assert!(d_safe(1.0, 1.0, f64::INFINITY, 0.0).is_err());
+    // The unchecked form is the same value wherever the checked one has one.
+    for (r, v, t, a) in [
+        (10.0, 2.0, 5.0, 0.4),
+        (0.0, 7.5, 1.25, 0.0),
+        (3.0, 0.0, 9.0, 2.0),
+    ] {
+        assert_eq!(
+            d_safe_unchecked(r, v, t, a).to_bits(),
+            d_safe(r, v, t, a).unwrap().to_bits()
+        );
+    }
 }
 
 #[test]
@@ -567,6 +578,42 @@ fn non_finite_and_negative_inputs_are_errors() {
     assert!(min_distance(v(1.0, 0.0), v(0.0, 0.0), nan).is_err());
     assert!(min_distance(v(1.0, 0.0), v(0.0, 0.0), -1.0).is_err());
     assert!(min_distance(v(1.0, 0.0), v(0.0, 0.0), inf).is_ok());
+    // Pushed cones: every input checked and named (a VO's `v_r` too); finite inputs whose
+    // sum overflows are still valid.
+    for kind in [ConeKind::Vo, ConeKind::Ivo, ConeKind::Hivo] {
+        let build = |p, v_r, v_o, r, h| {
+            let mut out = Vec::new();
+            let pushed = VelocityObstacle::push_new(&mut out, kind, p, v_r, v_o, r, h);
+            assert_eq!(pushed.is_ok(), out.len() == 1);
+            pushed
+        };
+        let (p, u, o) = (v(100.0, 0.0), v(1.0, 0.0), v(-1.0, 0.0));
+        assert!(build(p, u, o, 10.0, inf).is_ok());
+        let big = v(1e308, 1e308);
+        assert!(
+            build(big, big, big, 1e308, 60.0).is_ok(),
+            "{kind:?}: overflowing sum"
+        );
+        assert!(matches!(
+            build(v(nan, 0.0), u, o, 10.0, 60.0),
+            Err(GeometryError::NonFinite { name: "p" })
+        ));
+        assert!(matches!(
+            build(p, u, v(0.0, inf), 10.0, 60.0),
+            Err(GeometryError::NonFinite { name: "v_o" })
+        ));
+        assert!(matches!(
+            build(p, v(nan, 0.0), o, 10.0, 60.0),
+            Err(GeometryError::NonFinite { name: "v_r" })
+        ));
+        assert!(matches!(
+            build(p, u, o, -1.0, 60.0),
+            Err(GeometryError::Negative { name: "r", .. })
+        ));
+        assert!(build(p, u, o, nan, 60.0).is_err());
+        assert!(build(p, u, o, 10.0, nan).is_err());
+        assert!(build(p, u, o, 10.0, -1.0).is_err());
+    }
     assert!(Cone::rcc(v(1.0, 0.0), nan, 1.0).is_err());
     assert!(Cone::rcc(v(1.0, 0.0), 1.0, nan).is_err());
     assert!(matches!(

@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use searoom_geometry::{
     AdaptiveRadius, ConeKind, REL_SPEED_SQ_EPS, SafeVelocity, SelectionScratch, Vcs,
-    VelocityObstacle, Wedge, cpa_unchecked, d_safe, safe_velocity_with_rules_untimed,
+    VelocityObstacle, Wedge, cpa_unchecked, d_safe_unchecked, safe_velocity_with_rules_untimed,
     ttc_unchecked,
 };
 
@@ -282,6 +282,56 @@ fn hull_ttc(p: Vec2, w: Vec2, r: f64) -> f64 {
     ttc_unchecked(p, w, r)
 }
 
+/// Whether every input of a filter is valid, in one pass without a `Result` per value (the
+/// common case: a world's state): a finite sum means finite terms.
+fn inputs_valid(
+    commanded: Vec2,
+    own: &OwnKinematics,
+    contacts: &[ContactDisc],
+    statics: &[StaticDisc],
+) -> bool {
+    let mut sum = commanded.x
+        + commanded.y
+        + own.position.x
+        + own.position.y
+        + own.velocity_over_ground.x
+        + own.velocity_over_ground.y;
+    let mut radii_ok = own.radius >= 0.0;
+    for c in contacts {
+        sum += c.position.x + c.position.y + c.velocity.x + c.velocity.y + c.radius;
+        radii_ok &= c.radius >= 0.0;
+    }
+    for s in statics {
+        sum += s.center.x + s.center.y + s.radius;
+        radii_ok &= s.radius >= 0.0;
+    }
+    sum.is_finite() && radii_ok
+}
+
+/// The filter's inputs checked one by one: the error names the first bad one (`Ok` when all
+/// are valid and only their sum overflowed).
+fn check_inputs(
+    commanded: Vec2,
+    own: &OwnKinematics,
+    contacts: &[ContactDisc],
+    statics: &[StaticDisc],
+) -> Result<()> {
+    finite("commanded", commanded)?;
+    finite("own.position", own.position)?;
+    finite("own.velocity_over_ground", own.velocity_over_ground)?;
+    non_negative("own.radius", own.radius)?;
+    for c in contacts {
+        finite("contacts.position", c.position)?;
+        finite("contacts.velocity", c.velocity)?;
+        non_negative("contacts.radius", c.radius)?;
+    }
+    for s in statics {
+        finite("statics.center", s.center)?;
+        non_negative("statics.radius", s.radius)?;
+    }
+    Ok(())
+}
+
 fn finite(field: &'static str, v: Vec2) -> Result<()> {
     if v.x.is_finite() && v.y.is_finite() {
         Ok(())
@@ -341,14 +391,16 @@ impl Shield {
     }
 
     /// The inflated radius of a cone: combined radius `r0`, relative position `p`, present
-    /// relative velocity `rel`, the obstacle's largest acceleration `a`.
+    /// relative velocity `rel`, the obstacle's largest acceleration `a`, all finite and the
+    /// radius and acceleration non-negative (as [`Shield::filter`] checks them).
     pub fn inflated_radius(&self, r0: f64, p: Vec2, rel: Vec2, a: f64) -> Result<f64> {
         let t = self.config.action_period;
+        // `t` and `a` were validated with the config, `r0` and `rel` with the filter's inputs.
         Ok(match self.config.inflation {
             Inflation::None => r0,
-            Inflation::DSafe => d_safe(r0, rel.norm(), t, a)?,
+            Inflation::DSafe => d_safe_unchecked(r0, rel.norm(), t, a),
             Inflation::Adaptive => {
-                let ds = d_safe(r0, rel.norm(), t, a)?;
+                let ds = d_safe_unchecked(r0, rel.norm(), t, a);
                 let d_c = p.norm() - r0;
                 let t_c = ttc_unchecked(p, rel, r0);
                 self.adaptive.radius(r0, ds, d_c, t_c, t)?
@@ -370,21 +422,11 @@ impl Shield {
         statics: &[StaticDisc],
         roles: &[Option<Encounter>],
     ) -> Result<ShieldReport> {
-        finite("commanded", commanded)?;
-        finite("own.position", own.position)?;
-        finite("own.velocity_over_ground", own.velocity_over_ground)?;
-        non_negative("own.radius", own.radius)?;
         if !roles.is_empty() && roles.len() != contacts.len() {
             return invalid("roles", "must hold one role per contact, or none");
         }
-        for c in contacts {
-            finite("contacts.position", c.position)?;
-            finite("contacts.velocity", c.velocity)?;
-            non_negative("contacts.radius", c.radius)?;
-        }
-        for s in statics {
-            finite("statics.center", s.center)?;
-            non_negative("statics.radius", s.radius)?;
+        if !inputs_valid(commanded, own, contacts, statics) {
+            check_inputs(commanded, own, contacts, statics)?;
         }
         let min_ttc_before = self.hull_min_ttc(commanded, own, contacts, statics);
         self.obstacles.clear();

@@ -34,7 +34,7 @@
 //!
 //! Nothing allocates after [`World::new`]: every buffer is sized there.
 
-use searoom_geometry::{Vcs, d_safe};
+use searoom_geometry::{Vcs, d_safe_unchecked};
 
 use crate::Vec2;
 use crate::angle::{course_difference, relative_bearing, unit, wrap_pi};
@@ -714,7 +714,8 @@ impl World {
                 events.collisions.push(Collision { other, distance });
             } else {
                 let a = config.near_miss_accel.unwrap_or(target.preset.accel_max);
-                let threshold = d_safe(r_or, v.norm(), t_nm, a).unwrap_or(r_or);
+                // Radii, accelerations and the time were validated with the scenario and config.
+                let threshold = d_safe_unchecked(r_or, v.norm(), t_nm, a);
                 if distance < threshold {
                     events.near_misses.push(NearMiss {
                         other,
@@ -735,7 +736,7 @@ impl World {
             });
         }
         if !obstacles.is_empty() {
-            let reach = d_safe(own.radius, own.velocity.norm(), t_nm, 0.0).unwrap_or(own.radius);
+            let reach = d_safe_unchecked(own.radius, own.velocity.norm(), t_nm, 0.0);
             obstacles.gaps_below(own.state.position, reach, gaps);
             for &(index, gap) in gaps.iter() {
                 let other = Other::Obstacle { index };

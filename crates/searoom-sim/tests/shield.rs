@@ -830,3 +830,59 @@ fn under_current_the_shield_speaks_over_ground() {
     let next = advance(&preset, &state, &cmd, 1.0, drift).unwrap();
     assert!((next.velocity_over_ground(drift) - r.executed).norm() < 1e-6);
 }
+
+/// Each bad input of a filter is an error naming it; finite inputs are accepted even when their
+/// sum overflows (the one-pass check must fall back, not reject).
+#[test]
+fn bad_filter_inputs_are_named_errors() {
+    let (own, vcs) = own_usv();
+    let mut shield = Shield::new(config(ShieldMode::Hivo, Inflation::DSafe, true)).unwrap();
+    let target = contact(0.0, 300.0, 0.0, -3.0, 10.0);
+    let rock = StaticDisc {
+        center: v(200.0, 200.0),
+        radius: 5.0,
+    };
+    let cmd = own.velocity_over_ground;
+    let named = |r: searoom_sim::Result<_>, field: &str| match r {
+        Err(searoom_sim::SimError::Invalid { field: f, .. }) => assert_eq!(f, field),
+        other => panic!("{field}: expected an error, got {other:?}"),
+    };
+    let nan = f64::NAN;
+    named(
+        shield.filter(v(nan, 0.0), &own, &vcs, &[target], &[rock], &[]),
+        "commanded",
+    );
+    let mut bad_own = own;
+    bad_own.position.y = f64::INFINITY;
+    named(
+        shield.filter(cmd, &bad_own, &vcs, &[target], &[rock], &[]),
+        "own.position",
+    );
+    let mut bad = target;
+    bad.velocity.x = nan;
+    named(
+        shield.filter(cmd, &own, &vcs, &[bad], &[rock], &[]),
+        "contacts.velocity",
+    );
+    bad = target;
+    bad.radius = -1.0;
+    named(
+        shield.filter(cmd, &own, &vcs, &[bad], &[rock], &[]),
+        "contacts.radius",
+    );
+    let bad_rock = StaticDisc {
+        radius: nan,
+        ..rock
+    };
+    named(
+        shield.filter(cmd, &own, &vcs, &[target], &[bad_rock], &[]),
+        "statics.radius",
+    );
+    let far = contact(1e308, 1e308, 0.0, -3.0, 10.0);
+    let far_too = contact(1e308, 1e308, 0.0, 3.0, 10.0);
+    assert!(
+        shield
+            .filter(cmd, &own, &vcs, &[far, far_too], &[rock], &[])
+            .is_ok()
+    );
+}
