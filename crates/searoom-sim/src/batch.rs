@@ -589,18 +589,28 @@ impl Job {
                     &*self.source,
                 )
             };
-            let (outcome, ended) =
-                match step_one(source, self.autoreset, slot, action, row, final_row) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        failed = failed.or(Some((i, e)));
-                        (None, false)
-                    }
-                };
+            // SAFETY: as above.
+            let outcome = unsafe { &mut *self.outcomes.add(i) };
+            // The outcome is written in place: it is a few hundred bytes.
+            let ended = match step_one(
+                source,
+                self.autoreset,
+                slot,
+                action,
+                row,
+                final_row,
+                outcome,
+            ) {
+                Ok(ended) => ended,
+                Err(e) => {
+                    *outcome = None;
+                    failed = failed.or(Some((i, e)));
+                    false
+                }
+            };
             // SAFETY: as above.
             unsafe {
                 self.columns.write(i, &Row::of(outcome.as_ref()));
-                *self.outcomes.add(i) = outcome;
                 *self.ended.add(i) = ended;
             }
         }
@@ -609,7 +619,7 @@ impl Job {
 }
 
 /// Steps (or, after an ended episode under [`Autoreset::NextStep`], resets) one environment;
-/// returns its outcome (none for a reset) and whether its episode ended.
+/// writes its outcome into `outcome` (none for a reset) and returns whether its episode ended.
 fn step_one(
     source: &ScenarioSource,
     autoreset: Autoreset,
@@ -617,17 +627,19 @@ fn step_one(
     action: Action,
     row: &mut [f32],
     final_row: &mut [f32],
-) -> Result<(Option<StepOutcome>, bool), SlotError> {
+    outcome: &mut Option<StepOutcome>,
+) -> Result<bool, SlotError> {
     if std::mem::take(&mut slot.panic_next) {
         panic!("deliberate panic in a world (fault injection)");
     }
     if slot.pending_reset {
+        *outcome = None;
         let seed = next_episode_seed(slot.seed);
         start_episode(slot, source, seed, row)?;
-        return Ok((None, false));
+        return Ok(false);
     }
-    let outcome = slot.env.step(action, row).map_err(SlotError::Env)?;
-    let ended = outcome.terminated || outcome.truncated;
+    let o = outcome.insert(slot.env.step(action, row).map_err(SlotError::Env)?);
+    let ended = o.terminated || o.truncated;
     if ended {
         match autoreset {
             Autoreset::NextStep => slot.pending_reset = true,
@@ -639,7 +651,7 @@ fn step_one(
             Autoreset::Disabled => {}
         }
     }
-    Ok((Some(outcome), ended))
+    Ok(ended)
 }
 
 /// The threads of a batch's crew steps: the caller and `threads - 1` helpers on a rayon pool.
@@ -717,19 +729,25 @@ struct Shared {
 
 impl Shared {
     /// Claims and steps environments, `thread`'s home first, until none is left unclaimed.
+    /// The job is read and the environments stepped are counted once per step, not per
+    /// claim: the lock and the counter are shared by every thread, and each touch of them
+    /// moves a cache line between cores.
     fn work(&self, thread: usize) {
         let t = self.threads;
         let mut order = std::iter::once(thread).chain((1..t).map(|k| (thread + k) % t));
         let mut home = order.next();
+        let mut job = None;
+        let mut stepped = 0;
         while let Some(h) = home {
             let Some(range) = self.spans[h].claim(self.chunk, h != thread) else {
                 home = order.next();
                 continue;
             };
-            let len = range.len();
             // A claim made means the step of this job is in progress and lasts until its
             // environments are counted done below.
-            let job = lock(&self.job).expect("a claimable span has a job");
+            let job =
+                *job.get_or_insert_with(|| lock(&self.job).expect("a claimable span has a job"));
+            stepped += range.len();
             let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 // SAFETY: the claimed range is this thread's alone (the spans hand each index
                 // out once per step) and the caller keeps the buffers until it is done.
@@ -747,7 +765,9 @@ impl Shared {
                     lock(&self.panic).get_or_insert(payload);
                 }
             }
-            self.done.fetch_add(len, Ordering::AcqRel);
+        }
+        if stepped > 0 {
+            self.done.fetch_add(stepped, Ordering::AcqRel);
         }
     }
 
