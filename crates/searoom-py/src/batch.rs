@@ -1,7 +1,9 @@
 //! `Batch`: N environments stepped together in Rust (`searoom_sim::Batch`), with the GIL
 //! released while they step. Observations come back as one `(N, obs_len)` float32 array, the
-//! infos already in Gymnasium's vector layout (`gym_infos()`) or stable-baselines3's list
-//! (`sb3_infos()`), built here so that no Python loop runs over the batch.
+//! infos already in Gymnasium's vector layout or stable-baselines3's list, built here so that
+//! no Python loop runs over the batch. `step_gym` and `step_sb3` make those objects while the
+//! crew's helpers step (see `infos.rs`); `step`, `gym_infos` and `sb3_infos` are the same
+//! results one call at a time.
 
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyUntypedArray,

@@ -1,7 +1,9 @@
 //! `Batch::step` for N environments of `multi_ship` with 0, 8 and 64 constant-velocity target
 //! ships, shield off and HIVO, random continuous actions (a pool of 16 action sets), on the
 //! pool sized to the machine; and the cost of one shielded environment step as the number of
-//! ships grows to 1000. Resets happen inside the step (NEXT_STEP autoreset), as in training.
+//! ships grows to 1000. Resets happen inside the step (NEXT_STEP autoreset), as in training;
+//! each batch is first stepped through about two episodes, so that its environments no longer
+//! start together.
 
 #![allow(missing_docs)]
 
@@ -73,6 +75,19 @@ fn ready_batch(
     (batch, obs)
 }
 
+/// Steps a freshly reset batch through about two episodes (at most two seconds): reset at once,
+/// its environments meet their traffic together, and the first hundreds of steps cost more
+/// than the mix of phases that a long run sees.
+fn desynchronize(batch: &mut Batch, pool: &[Vec<Action>], obs: &mut [f32]) {
+    let start = std::time::Instant::now();
+    for k in 0..1500 {
+        if start.elapsed() > Duration::from_secs(2) {
+            break;
+        }
+        batch.step(&pool[k % pool.len()], obs).expect("step");
+    }
+}
+
 /// Steps through the action sets in turn, one per iteration.
 fn step_through(
     b: &mut criterion::Bencher<'_>,
@@ -98,6 +113,7 @@ fn bench_batch_step(c: &mut Criterion) {
             for n in [1, 16, 64, 256, 1024] {
                 let (mut batch, mut obs) = ready_batch(n, ships, mode, 0, 0);
                 let pool = actions(n, 7);
+                desynchronize(&mut batch, &pool, &mut obs);
                 let name = format!("{mode:?}_{ships}ships").to_lowercase();
                 group.throughput(Throughput::Elements(n as u64));
                 group.bench_function(BenchmarkId::new(name, n), |b| {

@@ -1,7 +1,10 @@
 //! Steps one batch for a fixed wall time and prints env-steps per second: the loop to run
 //! under a profiler. `cargo run --release -p searoom-sim --example batch_throughput -- \
 //! [envs=256] [ships=8] [shield=hivo|off] [seconds=5] [threads=0] [steps]`; with `steps`, exactly
-//! that many batch steps whatever the time (for instruction counts under valgrind).
+//! that many batch steps whatever the time (for instruction counts under valgrind). A timed run
+//! first steps the batch through about two episodes (1500 steps, at most 3 s, untimed): reset
+//! at once, its environments meet their traffic together, and the first hundreds of steps cost
+//! more than the mix of phases that a long run sees.
 
 use std::time::Instant;
 
@@ -71,6 +74,15 @@ fn main() {
                 .collect()
         })
         .collect();
+    if fixed_steps.is_none() {
+        let warm = Instant::now();
+        for k in 0..1500 {
+            if warm.elapsed().as_secs_f64() > 3.0 {
+                break;
+            }
+            batch.step(&pool[k % pool.len()], &mut obs).expect("step");
+        }
+    }
     let start = Instant::now();
     let mut steps = 0usize;
     let more = |steps: usize| match fixed_steps {
