@@ -119,6 +119,51 @@ def test_serial_and_parallel_batches_agree_bit_for_bit():
     assert runs[0].tobytes() == runs[1].tobytes()
 
 
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_one_call_steps_match_the_separate_calls(mode):
+    """`step_gym` and `step_sb3` (objects made while the helpers step) give what `step`,
+    `gym_infos` and `sb3_infos` give, across endings; their infos are not overwritten later."""
+    kwargs = {"scenario": short_scenario("crossing_give_way", 3, 25.0), "autoreset_mode": mode}
+    one, apart = SearoomVectorEnv(72, **kwargs), SearoomVectorEnv(72, **kwargs)
+    one.reset(seed=5)
+    apart.reset(seed=5)
+    assert one._native.parallel
+    kept = None
+    ends = 0
+    for k, a in enumerate(actions_for(one.action_space, 40, 2)):
+        *tup, infos, final_info = one._native.step_gym(a)
+        ref = apart._native.step(a)
+        ref_infos, ref_final = apart._native.gym_infos()
+        for x, y in zip(tup, ref, strict=True):
+            assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), k
+        assert_same(infos, ref_infos, f"infos@{k}")
+        assert (final_info is None) == (ref_final is None), k
+        if final_info is not None:
+            assert_same(final_info, ref_final, f"final_info@{k}")
+        ends += int(tup[2].sum() + tup[3].sum())
+        if k == 1:
+            kept = (infos, {key: np.copy(v) for key, v in infos["shield"].items()})
+    assert ends > 0, "no episode ended: the test saw no ending"
+    infos, shield = kept
+    assert_same(infos["shield"], shield, "infos of step 1 after later steps")
+
+    kwargs["autoreset_mode"] = AutoresetMode.SAME_STEP
+    one, apart = SearoomVectorEnv(72, **kwargs), SearoomVectorEnv(72, **kwargs)
+    one.reset(seed=6)
+    apart.reset(seed=6)
+    for k, a in enumerate(actions_for(one.action_space, 40, 3)):
+        obs, rewards, dones, infos = one._native.step_sb3(a)
+        r_obs, r_rewards, r_term, r_trunc = apart._native.step(a)
+        ref_infos = apart._native.sb3_infos()
+        assert obs.tobytes() == r_obs.tobytes(), k
+        assert rewards.dtype == np.float32
+        np.testing.assert_array_equal(rewards, r_rewards.astype(np.float32))
+        np.testing.assert_array_equal(dones, r_term | r_trunc)
+        assert len(infos) == len(ref_infos) == 72
+        for i, (x, y) in enumerate(zip(infos, ref_infos, strict=True)):
+            assert_same(x, y, f"sb3 infos[{i}]@{k}")
+
+
 def test_returned_arrays_are_not_overwritten_by_later_steps():
     envs = SearoomVectorEnv(4, "head_on")
     obs, _ = envs.reset(seed=0)
