@@ -16,13 +16,15 @@ use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use searoom_sim::{
     Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
-    FlagColumn, FloatColumn, ScenarioSource, ShieldConfig,
+    ScenarioSource, ShieldConfig,
 };
 
 use crate::convert::describe;
 use crate::env::{from_json, state_dict};
 use crate::error::{Error, Result, guard};
-use crate::infos::{GymInfo, StepArrays, StepTuple, fill_sb3, gym_infos, prepare_sb3};
+use crate::infos::{
+    GymInfo, Sb3Arrays, Sb3Tuple, StepArrays, StepTuple, fill_sb3, gym_infos, prepare_sb3,
+};
 
 fn autoreset_from_name(name: &str) -> Result<Autoreset> {
     match name {
@@ -148,11 +150,7 @@ impl PyBatch {
         actions: &Bound<'py, PyAny>,
     ) -> Result<StepTuple<'py>> {
         guard(|| {
-            let kind = self.batch.action_kind();
-            read_actions(actions, kind, &mut self.actions)?;
-            let n = self.batch.num_envs();
-            let d = self.obs.len();
-            let out = self.run_step(py, |py| StepArrays::prepare(py, n, d))?;
+            let out = self.run_step(py, actions, StepArrays::prepare)?;
             out.fill(&self.batch, &self.obs)
         })
     }
@@ -174,11 +172,7 @@ impl PyBatch {
         Option<Bound<'py, PyDict>>,
     )> {
         guard(|| {
-            let kind = self.batch.action_kind();
-            read_actions(actions, kind, &mut self.actions)?;
-            let n = self.batch.num_envs();
-            let d = self.obs.len();
-            let (arrays, info) = self.run_step(py, |py| {
+            let (arrays, info) = self.run_step(py, actions, |py, n, d| {
                 Ok((StepArrays::prepare(py, n, d)?, GymInfo::prepare(py, n)?))
             })?;
             let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch, &self.obs)?;
@@ -189,55 +183,14 @@ impl PyBatch {
 
     /// One step for stable-baselines3's `VecEnv.step_wait`: `(obs, rewards float32, dones,
     /// infos)`, `infos` as `sb3_infos()` gives it; made while the helpers step.
-    #[allow(clippy::type_complexity)]
     fn step_sb3<'py>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-    ) -> Result<(
-        Bound<'py, PyArray2<f32>>,
-        Bound<'py, PyArray1<f32>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyList>,
-    )> {
+    ) -> Result<Sb3Tuple<'py>> {
         guard(|| {
-            let kind = self.batch.action_kind();
-            read_actions(actions, kind, &mut self.actions)?;
-            let n = self.batch.num_envs();
-            let d = self.obs.len();
-            let (obs, rewards, dones, list) = self.run_step(py, |py| {
-                Ok((
-                    PyArray1::<f32>::zeros(py, d, false),
-                    PyArray1::<f32>::zeros(py, n, false),
-                    PyArray1::<bool>::zeros(py, n, false),
-                    prepare_sb3(py, n)?,
-                ))
-            })?;
-            let cols = self.batch.columns();
-            obs.readwrite().as_slice_mut()?.copy_from_slice(&self.obs);
-            for (r, &x) in rewards
-                .readwrite()
-                .as_slice_mut()?
-                .iter_mut()
-                .zip(cols.float(FloatColumn::Reward))
-            {
-                *r = x as f32;
-            }
-            let (term, trunc) = (
-                cols.flag(FlagColumn::Terminated),
-                cols.flag(FlagColumn::Truncated),
-            );
-            for ((done, &a), &b) in dones
-                .readwrite()
-                .as_slice_mut()?
-                .iter_mut()
-                .zip(term)
-                .zip(trunc)
-            {
-                *done = a || b;
-            }
-            fill_sb3(&list, &self.batch)?;
-            Ok((obs.reshape([n, d / n])?, rewards, dones, list))
+            let out = self.run_step(py, actions, Sb3Arrays::prepare)?;
+            out.fill(&self.batch, &self.obs)
         })
     }
 
@@ -403,15 +356,18 @@ impl PyBatch {
 }
 
 impl PyBatch {
-    /// Starts a step with `self.actions`, runs `prepare` with the GIL while the crew's
-    /// helpers step (the objects the step returns), then finishes the step with the GIL
-    /// released. A failed `prepare` is the error; the step still completes, unread, and
-    /// leaves the batch poisoned.
+    /// Reads `actions`, starts a step, runs `prepare(py, num_envs, observation values)` with
+    /// the GIL while the crew's helpers step (the objects the step returns), then finishes the
+    /// step with the GIL released. A failed `prepare` is the error; the step still completes,
+    /// unread, and leaves the batch poisoned.
     fn run_step<'py, T>(
         &mut self,
         py: Python<'py>,
-        prepare: impl FnOnce(Python<'py>) -> Result<T>,
+        actions: &Bound<'py, PyAny>,
+        prepare: impl FnOnce(Python<'py>, usize, usize) -> Result<T>,
     ) -> Result<T> {
+        read_actions(actions, self.batch.action_kind(), &mut self.actions)?;
+        let (n, d) = (self.batch.num_envs(), self.obs.len());
         let Self {
             batch,
             obs,
@@ -419,7 +375,7 @@ impl PyBatch {
             ..
         } = self;
         let stepping = batch.begin_step(actions, obs)?;
-        match prepare(py) {
+        match prepare(py, n, d) {
             Ok(prepared) => {
                 py.detach(|| guard(|| Ok(stepping.finish()?)))?;
                 Ok(prepared)

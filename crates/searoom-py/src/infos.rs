@@ -64,6 +64,63 @@ impl<'py> StepArrays<'py> {
     }
 }
 
+/// The arrays of stable-baselines3's step: observations, float32 rewards, dones, infos.
+pub(crate) struct Sb3Arrays<'py> {
+    obs: Bound<'py, PyArray1<f32>>,
+    rewards: Bound<'py, PyArray1<f32>>,
+    dones: Bound<'py, PyArray1<bool>>,
+    infos: Bound<'py, PyList>,
+}
+
+/// stable-baselines3's step tuple, as Python receives it.
+pub(crate) type Sb3Tuple<'py> = (
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyList>,
+);
+
+impl<'py> Sb3Arrays<'py> {
+    /// Zeroed arrays and N empty info dicts (`obs_values` as for [`StepArrays::prepare`]).
+    pub(crate) fn prepare(py: Python<'py>, n: usize, obs_values: usize) -> Result<Self> {
+        Ok(Self {
+            obs: PyArray1::zeros(py, obs_values, false),
+            rewards: PyArray1::zeros(py, n, false),
+            dones: PyArray1::zeros(py, n, false),
+            infos: prepare_sb3(py, n)?,
+        })
+    }
+
+    /// Copies the batch's last step in: rewards as float32, `dones` terminated or truncated,
+    /// the ended environments' infos (`fill_sb3`).
+    pub(crate) fn fill(self, batch: &Batch, obs: &[f32]) -> Result<Sb3Tuple<'py>> {
+        let cols = batch.columns();
+        self.obs.readwrite().as_slice_mut()?.copy_from_slice(obs);
+        let mut rewards = self.rewards.readwrite();
+        let reward = cols.float(FloatColumn::Reward);
+        for (r, &x) in rewards.as_slice_mut()?.iter_mut().zip(reward) {
+            *r = x as f32;
+        }
+        let (term, trunc) = (
+            cols.flag(FlagColumn::Terminated),
+            cols.flag(FlagColumn::Truncated),
+        );
+        let mut dones = self.dones.readwrite();
+        for ((done, &a), &b) in dones.as_slice_mut()?.iter_mut().zip(term).zip(trunc) {
+            *done = a || b;
+        }
+        drop((rewards, dones));
+        fill_sb3(&self.infos, batch)?;
+        let n = batch.num_envs();
+        Ok((
+            self.obs.reshape([n, batch.observation_len()])?,
+            self.rewards,
+            self.dones,
+            self.infos,
+        ))
+    }
+}
+
 /// Interned keys: the reward term names and their `_name` masks.
 type TermKeys = (Vec<Py<PyString>>, Vec<Py<PyString>>);
 
