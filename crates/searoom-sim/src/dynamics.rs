@@ -158,7 +158,7 @@ const GL_WEIGHTS: [f64; 4] = [
 ];
 
 /// `(sin x, cos x)` for `|x| <= 0.5` by the Taylor series to `x^15` and `x^16` (the next
-/// terms are below 1e-19).
+/// terms are below 1e-19), to `x^9` and `x^10` for `|x| <= 1/8`.
 #[inline]
 fn sin_cos_small(x: f64) -> (f64, f64) {
     // Horner on the nested forms sin x = x (1 - x^2/(2 3) (1 - x^2/(4 5) (...))) and
@@ -183,8 +183,21 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
         1.0 / 240.0,
     ];
     let x2 = x * x;
-    let s = SIN.iter().rev().fold(1.0, |acc, k| 1.0 - x2 * k * acc);
-    let c = COS.iter().rev().fold(1.0, |acc, k| 1.0 - x2 * k * acc);
+    // Below 1/8 rad (most nodes) the terms past x^9 and x^10 are under 3e-18: nine steps
+    // instead of fifteen.
+    let (sin_terms, cos_terms) = if x2 <= 1.0 / 64.0 {
+        (&SIN[..4], &COS[..5])
+    } else {
+        (&SIN[..], &COS[..])
+    };
+    let s = sin_terms
+        .iter()
+        .rev()
+        .fold(1.0, |acc, k| 1.0 - x2 * k * acc);
+    let c = cos_terms
+        .iter()
+        .rev()
+        .fold(1.0, |acc, k| 1.0 - x2 * k * acc);
     (x * s, c)
 }
 

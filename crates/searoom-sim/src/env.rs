@@ -1115,11 +1115,7 @@ impl<F: VelocityFilter> Env<F> {
                 time_fraction: world.step_count() as f64 / world.limit_steps().max(1) as f64,
             },
         );
-        let scales = Scales {
-            range,
-            rel_speed: 2.0 * speed_max,
-            t_max,
-        };
+        let scales = Scales::new(range, 2.0 * speed_max, t_max);
         let slots = out[OWN_FEATURES..].chunks_exact_mut(SLOT_FEATURES);
         for (i, slot) in slots.enumerate() {
             match self.ranked[..shown]

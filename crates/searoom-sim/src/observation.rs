@@ -262,12 +262,26 @@ impl Candidate {
     }
 }
 
-/// Scales of one observation.
+/// Scales of one observation, as reciprocals: a slot divides seven features by them, and a
+/// multiplication costs a fraction of a division.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Scales {
-    pub range: f64,
-    pub rel_speed: f64,
+    pub inv_range: f64,
+    pub inv_rel_speed: f64,
+    pub inv_t_max: f64,
+    /// The VO horizon of the slot's in-cone flag.
     pub t_max: f64,
+}
+
+impl Scales {
+    pub(crate) fn new(range: f64, rel_speed: f64, t_max: f64) -> Self {
+        Self {
+            inv_range: 1.0 / range,
+            inv_rel_speed: 1.0 / rel_speed,
+            inv_t_max: 1.0 / t_max,
+            t_max,
+        }
+    }
 }
 
 #[inline]
@@ -293,13 +307,13 @@ pub(crate) fn write_slot(
     let p = c.position - own_p;
     let w = c.velocity - own_v;
     out[0] = 1.0;
-    out[1] = clamp1(p.dot(&fwd) / s.range);
-    out[2] = clamp1(p.dot(&port) / s.range);
-    out[3] = clamp1(w.dot(&fwd) / s.rel_speed);
-    out[4] = clamp1(w.dot(&port) / s.rel_speed);
-    out[5] = clamp1(c.radius / s.range);
-    out[6] = clamp1(c.tcpa / s.t_max);
-    out[7] = clamp1(c.dcpa / s.range);
+    out[1] = clamp1(p.dot(&fwd) * s.inv_range);
+    out[2] = clamp1(p.dot(&port) * s.inv_range);
+    out[3] = clamp1(w.dot(&fwd) * s.inv_rel_speed);
+    out[4] = clamp1(w.dot(&port) * s.inv_rel_speed);
+    out[5] = clamp1(c.radius * s.inv_range);
+    out[6] = clamp1(c.tcpa * s.inv_t_max);
+    out[7] = clamp1(c.dcpa * s.inv_range);
     for f in &mut out[ENCOUNTER_OFFSET..ENCOUNTER_OFFSET + 5] {
         *f = 0.0;
     }
