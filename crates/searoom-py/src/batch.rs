@@ -357,9 +357,9 @@ impl PyBatch {
 
 impl PyBatch {
     /// Reads `actions`, starts a step, runs `prepare(py, num_envs, observation values)` with
-    /// the GIL while the crew's helpers step (the objects the step returns), then finishes the
-    /// step with the GIL released. A failed `prepare` is the error; the step still completes,
-    /// unread, and leaves the batch poisoned.
+    /// the GIL while the crew's helpers step (the objects the step returns), then joins the
+    /// step with the GIL released. The step's error comes first, then `prepare`'s (a step
+    /// that ran but whose objects could not be made: the batch has moved on).
     fn run_step<'py, T>(
         &mut self,
         py: Python<'py>,
@@ -374,18 +374,14 @@ impl PyBatch {
             actions,
             ..
         } = self;
-        let stepping = batch.begin_step(actions, obs)?;
-        match prepare(py, n, d) {
-            Ok(prepared) => {
-                py.detach(|| guard(|| Ok(stepping.finish()?)))?;
-                Ok(prepared)
-            }
-            // The step completes unread, and leaves the batch poisoned.
-            Err(e) => {
-                py.detach(|| drop(stepping));
-                Err(e)
-            }
-        }
+        let (prepared, joined) = batch.step_overlapped(
+            actions,
+            obs,
+            || prepare(py, n, d),
+            |join| py.detach(|| guard(|| Ok(join()?))),
+        )?;
+        joined?;
+        prepared
     }
 
     fn observations<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyArray2<f32>>> {

@@ -380,13 +380,41 @@ impl Batch {
         self.begin_step(actions, obs_out)?.finish()
     }
 
-    /// Starts a step as [`Batch::step`] and returns at once: on the crew, the helpers are
-    /// already stepping when this returns, and [`Stepping::finish`] adds the caller and waits
-    /// for the rest. What the caller does in between (building the objects a step returns)
-    /// overlaps the helpers' work. Below the work threshold every environment steps in
-    /// `finish`. Dropping the [`Stepping`] unfinished completes the step and leaves the batch
-    /// poisoned, since its results were not read.
-    pub fn begin_step<'a>(
+    /// [`Batch::step`] with work of the caller's overlapping the helpers': above the work
+    /// threshold the helpers start stepping, `during` runs on the calling thread (building the
+    /// objects a step returns), then `finish` is handed the join, which steps the caller's
+    /// share and waits for the rest (call it where the wait may block, e.g. with a lock
+    /// released; calls after the first do nothing). Below the threshold every environment
+    /// steps in the join. Whatever `during` and `finish` do, the step is joined before this
+    /// returns (by this function if `finish` did not, or while unwinding if `during`
+    /// panicked, which leaves the batch poisoned). Returns both closures' values, or the
+    /// step's error.
+    pub fn step_overlapped<T, R>(
+        &mut self,
+        actions: &[Action],
+        obs_out: &mut [f32],
+        during: impl FnOnce() -> T,
+        finish: impl FnOnce(&mut (dyn FnMut() -> Result<(), BatchError> + Send)) -> R,
+    ) -> Result<(T, R), BatchError> {
+        let mut stepping = self.begin_step(actions, obs_out)?;
+        let value = during();
+        let mut result = None;
+        let done = finish(&mut || {
+            let r = stepping.finish_in_place();
+            result.get_or_insert(r).clone()
+        });
+        let result = match result {
+            Some(r) => r,
+            None => stepping.finish_in_place(),
+        };
+        result.map(|()| (value, done))
+    }
+
+    /// Starts a step: checks every action, sets the crew going (above the work threshold) and
+    /// returns the step in progress, which the caller joins. Private: a `Stepping` leaked
+    /// without being joined or dropped would leave helpers writing into buffers whose borrow
+    /// has ended, so it never leaves [`Batch::step`] and [`Batch::step_overlapped`].
+    fn begin_step<'a>(
         &'a mut self,
         actions: &'a [Action],
         obs_out: &'a mut [f32],
@@ -456,11 +484,12 @@ impl Batch {
 }
 
 /// A step started by [`Batch::begin_step`]: it borrows the batch and the step's buffers until
-/// it is finished (or dropped, which finishes it and discards its results).
-pub struct Stepping<'a> {
+/// it is joined (or dropped, which joins it and discards its results, leaving the batch
+/// poisoned).
+struct Stepping<'a> {
     batch: &'a mut Batch,
     job: Job,
-    /// Whether the step runs on the crew (started), else on the caller in `finish`.
+    /// Whether the step runs on the crew (started), else on the caller in the join.
     crew: bool,
     joined: bool,
     _buffers: std::marker::PhantomData<(&'a [Action], &'a mut [f32])>,
@@ -473,7 +502,15 @@ unsafe impl Send for Stepping<'_> {}
 impl Stepping<'_> {
     /// Steps the caller's share, waits for the helpers and reports the step: the first error
     /// by environment index, or a panic of any world re-raised here.
-    pub fn finish(mut self) -> Result<(), BatchError> {
+    fn finish(mut self) -> Result<(), BatchError> {
+        self.finish_in_place()
+    }
+
+    /// [`Stepping::finish`] through a reference; after the first call, `Ok` and nothing more.
+    fn finish_in_place(&mut self) -> Result<(), BatchError> {
+        if self.joined {
+            return Ok(());
+        }
         let failed = self.join();
         if let Some((index, e)) = failed {
             return Err(e.at(index));
@@ -961,11 +998,12 @@ mod tests {
         (b, obs)
     }
 
-    /// A step begun and finished later is the step: the caller's work in between (here a
-    /// sleep, as long as the helper needs for its whole share) changes nothing, serial or on
-    /// the crew; a step dropped unfinished still completes, and poisons the batch.
+    /// An overlapped step is the step: the caller's work in between (here a sleep, as long as
+    /// the helper needs for its whole share) changes nothing, serial or on the crew, and the
+    /// step is joined even when `finish` does not join it; a panic of `during` still
+    /// completes the step, and poisons the batch.
     #[test]
-    fn a_begun_step_finishes_as_a_step_and_an_abandoned_one_poisons() {
+    fn an_overlapped_step_is_the_step_and_a_panic_during_it_poisons() {
         for (n, threads) in [(64, 2), (64, 1), (5, 2)] {
             let (mut a, mut obs_a) = crew_batch(n, threads);
             let (mut b, mut obs_b) = crew_batch(n, threads);
@@ -974,20 +1012,43 @@ mod tests {
                 .collect();
             for k in 0..30 {
                 a.step(&actions, &mut obs_a).unwrap();
-                let stepping = b.begin_step(&actions, &mut obs_b).unwrap();
-                if k % 3 == 0 {
-                    std::thread::sleep(Duration::from_micros(300));
-                }
-                stepping.finish().unwrap();
+                let sleep = || {
+                    if k % 3 == 0 {
+                        std::thread::sleep(Duration::from_micros(300));
+                    }
+                    k
+                };
+                let (during, joined) = if k % 2 == 0 {
+                    b.step_overlapped(&actions, &mut obs_b, sleep, |join| join())
+                        .unwrap()
+                } else {
+                    // Not joined by `finish` (or joined twice): the step is joined all the same.
+                    let (during, _) = b
+                        .step_overlapped(&actions, &mut obs_b, sleep, |_| ())
+                        .unwrap();
+                    let twice = |join: &mut (dyn FnMut() -> Result<(), BatchError> + Send)| {
+                        join().and_then(|()| join())
+                    };
+                    a.step(&actions, &mut obs_a).unwrap();
+                    let (_, second) = b
+                        .step_overlapped(&actions, &mut obs_b, || (), twice)
+                        .unwrap();
+                    (during, second)
+                };
+                assert_eq!(during, k);
+                assert!(joined.is_ok());
                 assert_eq!(obs_a, obs_b, "n {n} threads {threads} step {k}");
                 assert_eq!(a.outcomes(), b.outcomes());
             }
             let before: Vec<u64> = b.seeds().collect();
-            drop(b.begin_step(&actions, &mut obs_b).unwrap());
+            let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                b.step_overlapped(&actions, &mut obs_b, || panic!("during"), |join| join())
+            }));
+            assert!(caught.is_err());
             assert_eq!(b.step(&actions, &mut obs_b), Err(BatchError::Poisoned));
-            // The abandoned step ran: its episodes moved on (the observations changed).
+            // The abandoned step ran: its episodes moved on.
             a.step(&actions, &mut obs_a).unwrap();
-            assert_eq!(obs_a, obs_b, "the dropped step completed");
+            assert_eq!(obs_a, obs_b, "the abandoned step completed");
             let seeds: Vec<Option<u64>> = before.iter().map(|&s| Some(s)).collect();
             b.reset(&seeds, &mut obs_b).unwrap();
             b.step(&actions, &mut obs_b).unwrap();

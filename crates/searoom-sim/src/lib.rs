@@ -62,7 +62,7 @@ pub mod trafficgen;
 pub mod vessel;
 pub mod world;
 
-pub use batch::{Autoreset, Batch, BatchError, Stepping};
+pub use batch::{Autoreset, Batch, BatchError};
 pub use colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose};
 pub use columns::{CountColumn, FlagColumn, FloatColumn, OutcomeColumns};
 pub use disturbance::{
