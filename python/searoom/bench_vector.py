@@ -80,7 +80,7 @@ def action_pool(n: int, seed: int = 0) -> list[np.ndarray]:
 NATIVE = ("rust", "gym", "sb3")
 
 
-def warm_up(native: Any, n: int, steps: int = 1500, seconds: float = 3.0) -> None:
+def warm_up(native: Any, steps: int = 1500, seconds: float = 3.0) -> None:
     """Steps a freshly reset batch through about two episodes (or `seconds`), so that its
     environments no longer start and meet their traffic together and a slice of the timed
     run sees the mix of phases that a long run does."""
@@ -107,7 +107,7 @@ def native_rates(
     gym_env = SearoomVectorEnv(n, **kwargs)
     gym_env.reset(seed=0)
     native = gym_env._native
-    warm_up(native, n)
+    warm_up(native)
     if "rust" in impls:
         probe = max(3, int(2000 / max(n, 1)))
         rate = [probe * n / native._bench_steps(probe, 1)]
@@ -140,7 +140,7 @@ def native_rates(
         sb = SearoomVecEnv(n, **kwargs)
         sb.seed(0)
         sb.reset()
-        warm_up(sb._native, n)
+        warm_up(sb._native)
         runners["sb3"] = looped(lambda k: sb.step(pool[k % 16]))
     order = list(runners)
     totals = {name: [0, 0.0] for name in order}

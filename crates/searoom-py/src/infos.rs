@@ -301,21 +301,6 @@ fn fill_rows<T: numpy::Element + Copy + Default>(
     Ok(())
 }
 
-/// Which environments the last step's `infos` cover: those that stepped and whose episode
-/// goes on (all that stepped, except those that ended under same-step autoreset; those are in
-/// `final_info`).
-pub(crate) fn gym_info_mask(batch: &Batch, mask: &mut Vec<bool>) {
-    let same_step = batch.autoreset() == searoom_sim::Autoreset::SameStep;
-    mask.clear();
-    mask.extend(
-        batch
-            .outcomes()
-            .iter()
-            .zip(batch.ended())
-            .map(|(o, &e)| o.is_some() && !(same_step && e)),
-    );
-}
-
 /// The last step's `(infos, final_info)` from a prepared `infos`: `final_info` the same keys
 /// over the environments that ended in a same-step autoreset (None when none did). Rows
 /// outside a mask are zero.
@@ -326,9 +311,18 @@ pub(crate) fn gym_infos<'py>(
     mask: &mut Vec<bool>,
 ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
     let cols = batch.columns();
-    let same_step_ends =
-        batch.autoreset() == searoom_sim::Autoreset::SameStep && batch.ended().iter().any(|&e| e);
-    gym_info_mask(batch, mask);
+    let same_step = batch.autoreset() == searoom_sim::Autoreset::SameStep;
+    let same_step_ends = same_step && batch.ended().iter().any(|&e| e);
+    // `infos` covers the environments that stepped and whose episode goes on (all that
+    // stepped, except those that ended under same-step autoreset: they are in `final_info`).
+    mask.clear();
+    mask.extend(
+        batch
+            .outcomes()
+            .iter()
+            .zip(batch.ended())
+            .map(|(o, &e)| o.is_some() && !(same_step && e)),
+    );
     // Rows of environments that did not step are zero in the columns already; those that
     // ended in a same-step autoreset are not, and leave the infos' mask.
     let infos = infos.fill(cols, mask, !same_step_ends)?;
