@@ -148,6 +148,19 @@ fn selection_min_ttc(u: Vec2, obstacles: &[VelocityObstacle]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// [`selection_min_ttc`], or `None` as soon as a cone's TTC falls below `floor`: such a
+/// velocity cannot beat a pick whose TTC is `floor` (the fallback's grid stops early).
+fn selection_min_ttc_from(u: Vec2, obstacles: &[VelocityObstacle], floor: f64) -> Option<f64> {
+    let mut min = f64::INFINITY;
+    for o in obstacles {
+        min = min.min(o.selection_ttc(u, false));
+        if min < floor {
+            return None;
+        }
+    }
+    Some(min)
+}
+
 /// The same with the exact root, for reports.
 fn report_min_ttc(u: Vec2, obstacles: &[VelocityObstacle]) -> f64 {
     obstacles
@@ -276,10 +289,10 @@ fn select(
         if !vcs.contains(u) {
             return;
         }
-        let key = (
-            selection_min_ttc(u, obstacles),
-            (u - command).norm_squared(),
-        );
+        let Some(ttc) = selection_min_ttc_from(u, obstacles, pick_key.0) else {
+            return;
+        };
+        let key = (ttc, (u - command).norm_squared());
         if key.0 > pick_key.0 || (key.0 == pick_key.0 && key.1 < pick_key.1) {
             pick = u;
             pick_key = key;
