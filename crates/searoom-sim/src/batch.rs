@@ -29,7 +29,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::columns::{ColumnWriter, OutcomeColumns, Row};
+use crate::columns::{ColumnWriter, FlagColumn, OutcomeColumns, Row};
 use crate::env::{Action, ActionKind, Env, EnvConfig, EnvError, StepOutcome};
 use crate::scenario::ScenarioError;
 use crate::shield::{Shield, ShieldConfig};
@@ -118,6 +118,23 @@ const PARALLEL_WORK: usize = 128;
 /// enough that claiming costs nothing beside stepping.
 const MAX_CHUNK: usize = 4;
 
+/// Environments per cache line of a flag column (one byte each). When the crew's homes split
+/// such a line, both threads would write it for every environment they step (at N = 64 on
+/// two threads, every flag column is one line): the step then keeps each environment's flags
+/// in a word of its own and sets the columns after the join: 13-15 % more env-steps per
+/// second at N = 64 with 8 ships and HIVO (`batch_throughput -- 64 8 hivo 1 0`, alternating
+/// with the build before, two sets of 8 pairs). At N = 256 the homes split on line
+/// boundaries, and the flags are written directly.
+const FLAG_LINE: usize = 64;
+
+/// Whether some boundary between the crew's homes falls inside a line of a flag column.
+fn homes_split_flag_lines(num_envs: usize, threads: usize) -> bool {
+    threads > 1 && (1..threads).any(|t| t * num_envs / threads % FLAG_LINE != 0)
+}
+
+// Bit 63 of a flag word is `ended`: the flags must leave it free.
+const _: () = assert!(FlagColumn::COUNT < 63);
+
 /// How long an idle helper waits for the next step before it returns to the pool. Longer than
 /// the gap between steps of a training loop that steps, reads and acts in Python; short enough
 /// that a helper does not hold a core through a policy update.
@@ -142,6 +159,10 @@ pub struct Batch {
     outcomes: Vec<Option<StepOutcome>>,
     columns: OutcomeColumns,
     ended: Vec<bool>,
+    /// Per environment, the step's flag columns as bits and `ended` as bit 63, when the
+    /// crew's homes would split a cache line of the flag columns (see [`FLAG_LINE`]); empty
+    /// otherwise. Set into the columns after each step.
+    flag_words: Vec<u64>,
     final_obs: Vec<f32>,
     source: ScenarioSource,
     num_envs: usize,
@@ -209,6 +230,11 @@ impl Batch {
             outcomes: vec![None; num_envs],
             columns: OutcomeColumns::new(num_envs),
             ended: vec![false; num_envs],
+            flag_words: if homes_split_flag_lines(num_envs, threads) {
+                vec![0; num_envs]
+            } else {
+                Vec::new()
+            },
             final_obs: vec![0.0; num_envs * obs_len],
             source,
             num_envs,
@@ -454,6 +480,11 @@ impl Batch {
             outcomes: self.outcomes.as_mut_ptr(),
             columns: self.columns.writer(),
             ended: self.ended.as_mut_ptr(),
+            flag_words: if self.flag_words.is_empty() {
+                std::ptr::null_mut()
+            } else {
+                self.flag_words.as_mut_ptr()
+            },
             actions: actions.as_ptr(),
             obs: obs_out.as_mut_ptr(),
             final_obs: self.final_obs.as_mut_ptr(),
@@ -522,7 +553,7 @@ impl Stepping<'_> {
     fn join(&mut self) -> Option<(usize, SlotError)> {
         self.joined = true;
         let n = self.batch.num_envs;
-        if self.crew {
+        let failed = if self.crew {
             let crew = self
                 .batch
                 .crew
@@ -533,7 +564,17 @@ impl Stepping<'_> {
         } else {
             // SAFETY: the job's buffers are borrowed by `self`, on this thread alone.
             unsafe { self.job.run(0..n) }
+        };
+        // Every environment wrote its word this step (a panic above skips this; the batch
+        // is poisoned then).
+        let b = &mut *self.batch;
+        if !b.flag_words.is_empty() {
+            b.columns.set_flags(&b.flag_words);
+            for (e, &word) in b.ended.iter_mut().zip(&b.flag_words) {
+                *e = word >> 63 != 0;
+            }
         }
+        failed
     }
 }
 
@@ -594,6 +635,8 @@ struct Job {
     outcomes: *mut Option<StepOutcome>,
     columns: ColumnWriter,
     ended: *mut bool,
+    /// The batch's flag words, or null when it writes the flag columns directly.
+    flag_words: *mut u64,
     actions: *const Action,
     obs: *mut f32,
     final_obs: *mut f32,
@@ -645,10 +688,16 @@ impl Job {
                     false
                 }
             };
-            // SAFETY: as above.
+            let row = Row::of(outcome.as_ref());
+            // SAFETY: as above (the flag words have one entry per environment when not null).
             unsafe {
-                self.columns.write(i, &Row::of(outcome.as_ref()));
-                *self.ended.add(i) = ended;
+                if self.flag_words.is_null() {
+                    self.columns.write(i, &row);
+                    *self.ended.add(i) = ended;
+                } else {
+                    self.columns.write_unflagged(i, &row);
+                    *self.flag_words.add(i) = row.flag_bits() | u64::from(ended) << 63;
+                }
             }
         }
         failed
@@ -996,6 +1045,53 @@ mod tests {
         let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
         b.reset(&seeds, &mut obs).unwrap();
         (b, obs)
+    }
+
+    /// Where the homes split a flag line the step keeps flags and `ended` as words and sets
+    /// them after the join: the columns and `ended` are those of a batch that writes them
+    /// directly, step by step, across episode ends and shield interventions.
+    #[test]
+    fn flag_words_give_the_flags_written_directly() {
+        assert!(homes_split_flag_lines(64, 2) && homes_split_flag_lines(200, 3));
+        assert!(!homes_split_flag_lines(256, 2) && !homes_split_flag_lines(64, 1));
+        let n = 64;
+        let (mut words, mut obs_w) = crew_batch(n, 2);
+        let (mut direct, mut obs_d) = crew_batch(n, 1);
+        assert!(!words.flag_words.is_empty() && direct.flag_words.is_empty());
+        assert!(words.parallel());
+        let (mut ends, mut interventions) = (0, 0);
+        for step in 0..1500 {
+            let actions: Vec<Action> = (0..n)
+                .map(|i| {
+                    let x = (i * 7 + step) as f64;
+                    Action::Continuous([(x * 0.37).sin(), (x * 0.11).cos()])
+                })
+                .collect();
+            words.step(&actions, &mut obs_w).unwrap();
+            direct.step(&actions, &mut obs_d).unwrap();
+            assert_eq!(words.ended(), direct.ended(), "step {step}");
+            let (w, d) = (words.columns(), direct.columns());
+            assert_eq!(w.flag_block(), d.flag_block(), "step {step}");
+            for (i, o) in words.outcomes().iter().enumerate() {
+                let flag = |c: FlagColumn| w.flag(c)[i];
+                assert_eq!(
+                    (flag(FlagColumn::Terminated), flag(FlagColumn::Intervened)),
+                    o.as_ref()
+                        .map_or((false, false), |o| (o.terminated, o.filter.intervened)),
+                    "env {i} step {step}"
+                );
+            }
+            ends += words.ended().iter().filter(|&&e| e).count();
+            interventions += w
+                .flag(FlagColumn::Intervened)
+                .iter()
+                .filter(|&&f| f)
+                .count();
+        }
+        assert!(
+            ends > 0 && interventions > 0,
+            "{ends} ends, {interventions} interventions"
+        );
     }
 
     /// An overlapped step is the step: the caller's work in between (here a sleep, as long as

@@ -199,6 +199,16 @@ impl Row {
     }
 }
 
+impl Row {
+    /// The flags as one word: bit `k` is flag column `k`.
+    pub(crate) fn flag_bits(&self) -> u64 {
+        self.flags
+            .iter()
+            .enumerate()
+            .fold(0, |word, (k, &f)| word | u64::from(f) << k)
+    }
+}
+
 /// Every environment's last outcome as columns (see the module docs).
 #[derive(Debug, Clone)]
 pub struct OutcomeColumns {
@@ -267,6 +277,15 @@ impl OutcomeColumns {
         &self.executed
     }
 
+    /// Sets every flag column from one word per environment ([`Row::flag_bits`]'s layout).
+    pub(crate) fn set_flags(&mut self, words: &[u64]) {
+        for (k, column) in self.flags.chunks_exact_mut(self.n).enumerate() {
+            for (flag, &word) in column.iter_mut().zip(words) {
+                *flag = word >> k & 1 != 0;
+            }
+        }
+    }
+
     /// Writes environment `i`'s row.
     pub(crate) fn set(&mut self, i: usize, row: &Row) {
         assert!(i < self.n, "environment {i} is not in 0..{}", self.n);
@@ -305,15 +324,27 @@ impl ColumnWriter {
     /// `i < n`, the columns outlive the call, and no other thread touches index `i` of any
     /// column meanwhile.
     pub(crate) unsafe fn write(&self, i: usize, row: &Row) {
-        let n = self.n;
         // SAFETY: the caller's contract; every offset is `k * n + i` with `k` below the
         // column count and `i < n`.
         unsafe {
+            for (k, &x) in row.flags.iter().enumerate() {
+                *self.flags.add(k * self.n + i) = x;
+            }
+            self.write_unflagged(i, row);
+        }
+    }
+
+    /// [`ColumnWriter::write`] but for the flag columns, which the caller keeps as
+    /// [`Row::flag_bits`] and sets after the step ([`OutcomeColumns::set_flags`]).
+    ///
+    /// # Safety
+    /// As [`ColumnWriter::write`].
+    pub(crate) unsafe fn write_unflagged(&self, i: usize, row: &Row) {
+        let n = self.n;
+        // SAFETY: as in `write`.
+        unsafe {
             for (k, &x) in row.floats.iter().enumerate() {
                 *self.floats.add(k * n + i) = x;
-            }
-            for (k, &x) in row.flags.iter().enumerate() {
-                *self.flags.add(k * n + i) = x;
             }
             for (k, &x) in row.counts.iter().enumerate() {
                 *self.counts.add(k * n + i) = x;
