@@ -142,10 +142,8 @@ impl SelectionScratch {
 
 /// Minimum over `obstacles` of the selection's TTC (HIVO line of sight: the better cone).
 fn selection_min_ttc(u: Vec2, obstacles: &[VelocityObstacle]) -> f64 {
-    obstacles
-        .iter()
-        .map(|o| o.selection_ttc(u, false))
-        .fold(f64::INFINITY, f64::min)
+    // No TTC falls below -inf: the search never stops early.
+    selection_min_ttc_from(u, obstacles, f64::NEG_INFINITY).unwrap_or(f64::NEG_INFINITY)
 }
 
 /// [`selection_min_ttc`], or `None` as soon as a cone's TTC falls below `floor`: such a

@@ -6,82 +6,25 @@
 //! at once, its environments meet their traffic together, and the first hundreds of steps cost
 //! more than the mix of phases that a long run sees.
 
+mod common;
+
 use std::time::Instant;
 
-use rand::rngs::Xoshiro256PlusPlus;
-use rand::{RngExt, SeedableRng};
-use searoom_sim::{
-    Action, Autoreset, Batch, EnvConfig, FamilyParams, ScenarioSource, ShieldConfig, ShieldMode,
-};
-
-fn arg<T: std::str::FromStr>(i: usize, default: T) -> T {
-    std::env::args()
-        .nth(i)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
+use common::{action_pool, arg, batch, same_seed, shield_arg, warm_up};
 
 fn main() {
     let n: usize = arg(1, 256);
     let ships: usize = arg(2, 8);
-    let mode = match std::env::args().nth(3).as_deref() {
-        Some("off") => ShieldMode::Off,
-        _ => ShieldMode::Hivo,
-    };
+    let mode = shield_arg(3);
     let seconds: f64 = arg(4, 5.0);
     let threads: usize = arg(5, 0);
     let fixed_steps: Option<usize> = std::env::args().nth(6).and_then(|s| s.parse().ok());
-    let params = FamilyParams {
-        n_ships: ships.max(1),
-        ..FamilyParams::default()
-    };
-    let source = ScenarioSource::parse("multi_ship", &params).expect("valid family");
-    let shield = ShieldConfig {
-        mode,
-        ..ShieldConfig::default()
-    };
-    let mut batch = Batch::new(
-        n,
-        EnvConfig::default(),
-        shield,
-        source,
-        Autoreset::NextStep,
-        threads,
-    )
-    .expect("valid batch");
-    let mut obs = vec![0.0f32; n * batch.observation_len()];
     // SEAROOM_SAME_SEED=1: every environment runs the same episodes (cache cost alone).
-    let same = std::env::var_os("SEAROOM_SAME_SEED").is_some();
-    let seeds: Vec<Option<u64>> = (0..n as u64)
-        .map(|i| Some(if same { 0 } else { i }))
-        .collect();
-    batch.reset(&seeds, &mut obs).expect("valid reset");
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
-    let pool: Vec<Vec<Action>> = (0..16)
-        .map(|_| {
-            let shared = [rng.random_range(-1.0..=1.0), rng.random_range(-1.0..=1.0)];
-            (0..n)
-                .map(|_| {
-                    if same {
-                        Action::Continuous(shared)
-                    } else {
-                        Action::Continuous([
-                            rng.random_range(-1.0..=1.0),
-                            rng.random_range(-1.0..=1.0),
-                        ])
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    let same = same_seed();
+    let (mut batch, mut obs) = batch(n, ships, mode, threads, 0, same);
+    let pool = action_pool(n, 7, same);
     if fixed_steps.is_none() {
-        let warm = Instant::now();
-        for k in 0..1500 {
-            if warm.elapsed().as_secs_f64() > 3.0 {
-                break;
-            }
-            batch.step(&pool[k % pool.len()], &mut obs).expect("step");
-        }
+        warm_up(&mut batch, &pool, &mut obs);
     }
     let start = Instant::now();
     let mut steps = 0usize;

@@ -127,9 +127,14 @@ const MAX_CHUNK: usize = 4;
 /// boundaries, and the flags are written directly.
 const FLAG_LINE: usize = 64;
 
+/// The crew's homes: thread `t` starts at environment `t N / threads`.
+fn homes(num_envs: usize, threads: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..threads).map(move |t| (t * num_envs / threads, (t + 1) * num_envs / threads))
+}
+
 /// Whether some boundary between the crew's homes falls inside a line of a flag column.
 fn homes_split_flag_lines(num_envs: usize, threads: usize) -> bool {
-    threads > 1 && (1..threads).any(|t| t * num_envs / threads % FLAG_LINE != 0)
+    homes(num_envs, threads).any(|(start, _)| start % FLAG_LINE != 0)
 }
 
 // Bit 63 of a flag word is `ended`: the flags must leave it free.
@@ -900,9 +905,7 @@ impl Crew {
             .thread_name(|i| format!("searoom-batch-{i}"))
             .build()
             .map_err(|e| argument("threads", format!("cannot start the helpers: {e}")))?;
-        let homes = (0..threads)
-            .map(|t| (t * num_envs / threads, (t + 1) * num_envs / threads))
-            .collect();
+        let homes = homes(num_envs, threads).collect();
         Ok(Self {
             pid: std::process::id(),
             pool,
