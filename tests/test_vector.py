@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import weakref
 from typing import Any
 
 import gymnasium as gym
@@ -175,6 +176,106 @@ def test_returned_arrays_are_not_overwritten_by_later_steps():
     np.testing.assert_array_equal(obs, keep)
     for x, y in zip(out[:4], kept_out, strict=True):
         np.testing.assert_array_equal(x, y)
+
+
+def deep_copy(out: tuple) -> tuple:
+    """Copies of a step's arrays and infos, sharing nothing with them."""
+
+    def copy(x: Any) -> Any:
+        return {k: copy(v) for k, v in x.items()} if isinstance(x, dict) else np.copy(x)
+
+    return tuple(copy(x) for x in out)
+
+
+def test_kept_step_objects_are_filled_again_only_when_no_one_holds_them():
+    """A step hands out again the arrays and dicts of an earlier step that no one holds any
+    longer (the same objects, filled with this step's values), and never those that something
+    still holds: the results, a nested dict, a derived view, a block (`.base`), a weak
+    reference, or an array whose header was changed."""
+    envs = SearoomVectorEnv(8, "multi_ship", threads=1)
+    envs.reset(seed=4)
+    act = actions_for(envs.action_space, 200, 3)
+    ids = lambda out: (id(out[0]), id(out[1]), id(out[4]["cost"]), id(out[4]["shield"]["executed"]))  # noqa: E731
+    first = envs.step(act[0])
+    seen = ids(first)
+    del first
+    again = envs.step(act[1])
+    assert ids(again) == seen, "a free set is filled again"
+    del again
+
+    def held(keep: Any, k: int, held_ids: set[int]) -> None:
+        """Steps while `keep` (something of a step's results) is held: no later step may
+        change it, and none hands out the objects of `held_ids`."""
+        snapshot = deep_copy(keep) if isinstance(keep, tuple) else deep_copy((keep,))
+        for j in range(k, k + 4):
+            out = envs.step(act[j])
+            assert held_ids.isdisjoint(ids(out)), j
+            del out
+        after = deep_copy(keep) if isinstance(keep, tuple) else deep_copy((keep,))
+        for x, y in zip(snapshot, after, strict=True):
+            assert_same(x, y, "held")
+
+    out = envs.step(act[2])
+    held(out, 3, set(ids(out)))  # the whole results
+
+    for k, (pick, of_infos) in enumerate(
+        [
+            (lambda o: o[4]["shield"], True),  # a nested dict only
+            (lambda o: o[4]["cost"][2:5], True),  # a view of an info array
+            (lambda o: o[4]["time"].base, True),  # the block the float infos are rows of
+            (lambda o: o[0][1:], False),  # a view of the observations
+        ]
+    ):
+        out = envs.step(act[10 + 10 * k])
+        step_ids, info_ids = set(ids(out)[:2]), set(ids(out)[2:])
+        keep = pick(out)
+        del out
+        held(keep, 11 + 10 * k, info_ids if of_infos else step_ids)
+        del keep
+
+    out = envs.step(act[60])
+    holders = {id(out[0])}
+    obs_ref = weakref.ref(out[0])
+    obs_copy = out[0].copy()
+    del out
+    for j in range(61, 65):
+        assert id(envs.step(act[j])[0]) not in holders
+    np.testing.assert_array_equal(obs_ref(), obs_copy)
+    del obs_ref
+
+    out = envs.step(act[70])
+    out[0].shape = (-1,)  # a header changed in place
+    holders = {id(out[0])}
+    del out
+    for j in range(71, 75):
+        out = envs.step(act[j])
+        assert out[0].shape == (8, envs.single_observation_space.shape[0])
+        assert id(out[0]) not in holders
+        del out
+
+
+def test_kept_objects_hold_the_values_of_fresh_ones():
+    """A batch whose results are dropped at once (its sets filled again and again) gives what
+    one whose results are all kept (a new set every step) gives, across autoresets."""
+    kwargs = {"scenario": short_scenario("crossing_give_way", 3, 25.0), "threads": 1}
+    for mode in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+        drop = SearoomVectorEnv(5, autoreset_mode=mode, **kwargs)
+        keep = SearoomVectorEnv(5, autoreset_mode=mode, **kwargs)
+        drop.reset(seed=2)
+        keep.reset(seed=2)
+        kept, ids, ends = [], set(), 0
+        for k, a in enumerate(actions_for(drop.action_space, 150, 4)):
+            r1, r2 = drop.step(a), keep.step(a)
+            for x, y in zip(r1[:4], r2[:4], strict=True):
+                assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), k
+            assert_same(r1[4], r2[4], f"infos@{k}")
+            ids.add(id(r1[0]))
+            ends += int(np.sum(r1[2] | r1[3]))
+            kept.append(r2)
+            del r1
+        assert len(ids) <= 2, "the dropped results' sets are filled again"
+        assert len({id(r[0]) for r in kept}) == len(kept)
+        assert ends >= 3
 
 
 def test_reset_seeds_options_and_masks():

@@ -23,8 +23,9 @@ use crate::convert::describe;
 use crate::env::{from_json, state_dict};
 use crate::error::{Error, Result, guard};
 use crate::infos::{
-    GymInfo, Sb3Arrays, Sb3Tuple, StepArrays, StepTuple, fill_sb3, gym_infos, prepare_sb3,
+    GymInfoSet, Sb3Set, Sb3Tuple, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
 };
+use crate::kept::Pool;
 
 fn autoreset_from_name(name: &str) -> Result<Autoreset> {
     match name {
@@ -57,6 +58,15 @@ pub(crate) struct PyBatch {
     state: EnvState,
     /// Scratch of the infos: the environments an info covers.
     mask: Vec<bool>,
+    kept: KeptSets,
+}
+
+/// The step results a batch keeps to hand out again (see `kept.rs`).
+#[derive(Default)]
+struct KeptSets {
+    step: Pool<StepSet>,
+    sb3: Pool<Sb3Set>,
+    info: Pool<GymInfoSet>,
 }
 
 #[pymethods]
@@ -96,6 +106,7 @@ impl PyBatch {
                 obs,
                 state: EnvState::default(),
                 mask: Vec::new(),
+                kept: KeptSets::default(),
             })
         })
     }
@@ -150,7 +161,12 @@ impl PyBatch {
         actions: &Bound<'py, PyAny>,
     ) -> Result<StepTuple<'py>> {
         guard(|| {
-            let out = self.run_step(py, actions, StepArrays::prepare)?;
+            let out = self.run_step(py, actions, |py, n, d, kept| {
+                Ok(kept
+                    .step
+                    .take(py, || Ok(StepSet::make(py, n, d)))?
+                    .hand_out(py))
+            })?;
             out.fill(&self.batch, &self.obs)
         })
     }
@@ -172,8 +188,10 @@ impl PyBatch {
         Option<Bound<'py, PyDict>>,
     )> {
         guard(|| {
-            let (arrays, info) = self.run_step(py, actions, |py, n, d| {
-                Ok((StepArrays::prepare(py, n, d)?, GymInfo::prepare(py, n)?))
+            let (arrays, info) = self.run_step(py, actions, |py, n, d, kept| {
+                let arrays = kept.step.take(py, || Ok(StepSet::make(py, n, d)))?;
+                let info = kept.info.take(py, || GymInfoSet::make(py, n))?;
+                Ok((arrays.hand_out(py), info.hand_out(py)?))
             })?;
             let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch, &self.obs)?;
             let (infos, final_info) = gym_infos(py, &self.batch, info, &mut self.mask)?;
@@ -189,7 +207,11 @@ impl PyBatch {
         actions: &Bound<'py, PyAny>,
     ) -> Result<Sb3Tuple<'py>> {
         guard(|| {
-            let out = self.run_step(py, actions, Sb3Arrays::prepare)?;
+            let out = self.run_step(py, actions, |py, n, d, kept| {
+                kept.sb3
+                    .take(py, || Ok(Sb3Set::make(py, n, d)))?
+                    .hand_out(py)
+            })?;
             out.fill(&self.batch, &self.obs)
         })
     }
@@ -205,8 +227,9 @@ impl PyBatch {
         py: Python<'py>,
     ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
         guard(|| {
-            let info = GymInfo::prepare(py, self.batch.num_envs())?;
-            gym_infos(py, &self.batch, info, &mut self.mask)
+            let n = self.batch.num_envs();
+            let info = self.kept.info.take(py, || GymInfoSet::make(py, n))?;
+            gym_infos(py, &self.batch, info.hand_out(py)?, &mut self.mask)
         })
     }
 
@@ -364,20 +387,21 @@ impl PyBatch {
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-        prepare: impl FnOnce(Python<'py>, usize, usize) -> Result<T>,
+        prepare: impl FnOnce(Python<'py>, usize, usize, &mut KeptSets) -> Result<T>,
     ) -> Result<T> {
         read_actions(actions, self.batch.action_kind(), &mut self.actions)?;
-        let (n, d) = (self.batch.num_envs(), self.obs.len());
+        let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
         let Self {
             batch,
             obs,
             actions,
+            kept,
             ..
         } = self;
         let (prepared, joined) = batch.step_overlapped(
             actions,
             obs,
-            || prepare(py, n, d),
+            || prepare(py, n, d, kept),
             |join| py.detach(|| guard(|| Ok(join()?))),
         )?;
         joined?;

@@ -1,8 +1,7 @@
-//! The step results of a batch as Python objects, in two phases: `prepare` makes every array
-//! and dict a step returns (zeroed, with the GIL, while the crew's helpers are already
-//! stepping), `fill` copies the batch's columns into them once the step is done. Making some
-//! fifty numpy arrays and their dicts costs as much as stepping a dozen environments; in the
-//! first phase it overlaps the helpers' work instead of following it.
+//! The step results of a batch as Python objects, in two phases: with the GIL, while the
+//! crew's helpers are already stepping, a step takes a set of arrays from the batch's pools
+//! (a kept one that no one else holds, or a new one, see `kept.rs`) and copies the infos'
+//! dict templates; once the step is done, `fill` copies the batch's columns into the arrays.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::intern;
@@ -12,10 +11,53 @@ use pyo3::types::{PyDict, PyList, PyString};
 use searoom_sim::{Batch, CountColumn, FlagColumn, FloatColumn, OutcomeColumns, RewardTerms};
 
 use crate::error::Result;
+use crate::kept::Keepable;
 
-/// The arrays of a step tuple: observations `(N, obs_len)`, rewards, terminated, truncated.
+/// The arrays of a step tuple, kept by a batch's [`Pool`](crate::kept::Pool): observations `(N, obs_len)`,
+/// rewards, terminated, truncated.
+pub(crate) struct StepSet {
+    obs: Py<PyArray2<f32>>,
+    rewards: Py<PyArray1<f64>>,
+    terminated: Py<PyArray1<bool>>,
+    truncated: Py<PyArray1<bool>>,
+}
+
+impl StepSet {
+    /// Zeroed arrays for `n` environments of `obs_len` observation values.
+    pub(crate) fn make(py: Python<'_>, n: usize, obs_len: usize) -> Self {
+        Self {
+            obs: PyArray2::zeros(py, [n, obs_len], false).unbind(),
+            rewards: PyArray1::zeros(py, n, false).unbind(),
+            terminated: PyArray1::zeros(py, n, false).unbind(),
+            truncated: PyArray1::zeros(py, n, false).unbind(),
+        }
+    }
+
+    /// The arrays, to be filled by this step.
+    pub(crate) fn hand_out<'py>(&self, py: Python<'py>) -> StepArrays<'py> {
+        StepArrays {
+            obs: self.obs.bind(py).clone(),
+            rewards: self.rewards.bind(py).clone(),
+            terminated: self.terminated.bind(py).clone(),
+            truncated: self.truncated.bind(py).clone(),
+        }
+    }
+}
+
+impl Keepable for StepSet {
+    fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
+        vec![
+            self.obs.clone_ref(py).into_any(),
+            self.rewards.clone_ref(py).into_any(),
+            self.terminated.clone_ref(py).into_any(),
+            self.truncated.clone_ref(py).into_any(),
+        ]
+    }
+}
+
+/// A step tuple's arrays, handed out by a [`StepSet`].
 pub(crate) struct StepArrays<'py> {
-    obs: Bound<'py, PyArray1<f32>>,
+    obs: Bound<'py, PyArray2<f32>>,
     rewards: Bound<'py, PyArray1<f64>>,
     terminated: Bound<'py, PyArray1<bool>>,
     truncated: Bound<'py, PyArray1<bool>>,
@@ -30,16 +72,6 @@ pub(crate) type StepTuple<'py> = (
 );
 
 impl<'py> StepArrays<'py> {
-    /// Zeroed arrays for `n` environments whose observations hold `obs_values` values.
-    pub(crate) fn prepare(py: Python<'py>, n: usize, obs_values: usize) -> Result<Self> {
-        Ok(Self {
-            obs: PyArray1::zeros(py, obs_values, false),
-            rewards: PyArray1::zeros(py, n, false),
-            terminated: PyArray1::zeros(py, n, false),
-            truncated: PyArray1::zeros(py, n, false),
-        })
-    }
-
     /// Copies the batch's last step (observations from `obs`) into the arrays.
     pub(crate) fn fill(self, batch: &Batch, obs: &[f32]) -> Result<StepTuple<'py>> {
         let cols = batch.columns();
@@ -54,19 +86,52 @@ impl<'py> StepArrays<'py> {
             .readwrite()
             .as_slice_mut()?
             .copy_from_slice(cols.float(FloatColumn::Reward));
-        let n = batch.num_envs();
-        Ok((
-            self.obs.reshape([n, batch.observation_len()])?,
-            self.rewards,
-            self.terminated,
-            self.truncated,
-        ))
+        Ok((self.obs, self.rewards, self.terminated, self.truncated))
     }
 }
 
-/// The arrays of stable-baselines3's step: observations, float32 rewards, dones, infos.
+/// The arrays of stable-baselines3's step, kept by a batch's [`Pool`](crate::kept::Pool): observations, float32
+/// rewards, dones (the info list is new every step).
+pub(crate) struct Sb3Set {
+    obs: Py<PyArray2<f32>>,
+    rewards: Py<PyArray1<f32>>,
+    dones: Py<PyArray1<bool>>,
+}
+
+impl Sb3Set {
+    /// Zeroed arrays for `n` environments of `obs_len` observation values.
+    pub(crate) fn make(py: Python<'_>, n: usize, obs_len: usize) -> Self {
+        Self {
+            obs: PyArray2::zeros(py, [n, obs_len], false).unbind(),
+            rewards: PyArray1::zeros(py, n, false).unbind(),
+            dones: PyArray1::zeros(py, n, false).unbind(),
+        }
+    }
+
+    /// The arrays and N empty info dicts, to be filled by this step.
+    pub(crate) fn hand_out<'py>(&self, py: Python<'py>) -> Result<Sb3Arrays<'py>> {
+        Ok(Sb3Arrays {
+            obs: self.obs.bind(py).clone(),
+            rewards: self.rewards.bind(py).clone(),
+            dones: self.dones.bind(py).clone(),
+            infos: prepare_sb3(py, self.dones.bind(py).len()?)?,
+        })
+    }
+}
+
+impl Keepable for Sb3Set {
+    fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
+        vec![
+            self.obs.clone_ref(py).into_any(),
+            self.rewards.clone_ref(py).into_any(),
+            self.dones.clone_ref(py).into_any(),
+        ]
+    }
+}
+
+/// stable-baselines3's step arrays, handed out by an [`Sb3Set`].
 pub(crate) struct Sb3Arrays<'py> {
-    obs: Bound<'py, PyArray1<f32>>,
+    obs: Bound<'py, PyArray2<f32>>,
     rewards: Bound<'py, PyArray1<f32>>,
     dones: Bound<'py, PyArray1<bool>>,
     infos: Bound<'py, PyList>,
@@ -81,16 +146,6 @@ pub(crate) type Sb3Tuple<'py> = (
 );
 
 impl<'py> Sb3Arrays<'py> {
-    /// Zeroed arrays and N empty info dicts (`obs_values` as for [`StepArrays::prepare`]).
-    pub(crate) fn prepare(py: Python<'py>, n: usize, obs_values: usize) -> Result<Self> {
-        Ok(Self {
-            obs: PyArray1::zeros(py, obs_values, false),
-            rewards: PyArray1::zeros(py, n, false),
-            dones: PyArray1::zeros(py, n, false),
-            infos: prepare_sb3(py, n)?,
-        })
-    }
-
     /// Copies the batch's last step in: rewards as float32, `dones` terminated or truncated,
     /// the ended environments' infos (`fill_sb3`).
     pub(crate) fn fill(self, batch: &Batch, obs: &[f32]) -> Result<Sb3Tuple<'py>> {
@@ -111,13 +166,7 @@ impl<'py> Sb3Arrays<'py> {
         }
         drop((rewards, dones));
         fill_sb3(&self.infos, batch)?;
-        let n = batch.num_envs();
-        Ok((
-            self.obs.reshape([n, batch.observation_len()])?,
-            self.rewards,
-            self.dones,
-            self.infos,
-        ))
+        Ok((self.obs, self.rewards, self.dones, self.infos))
     }
 }
 
@@ -139,42 +188,49 @@ fn term_keys(py: Python<'_>) -> &'static TermKeys {
 }
 
 /// The single environment's info keys batched over N environments (Gymnasium's vector
-/// layout: a dict of arrays, each key with a `_key` mask; nested dicts likewise). The arrays
-/// of one dtype are rows of one block, so that `fill` is a few copies: views of a block cost a
-/// third of new arrays, and a step fills five buffers instead of fifty. The masks of one info
-/// are one array.
-pub(crate) struct GymInfo<'py> {
-    dict: Bound<'py, PyDict>,
-    mask: Bound<'py, PyArray1<bool>>,
+/// layout: a dict of arrays, each key with a `_key` mask; nested dicts likewise), kept by a
+/// batch's [`Pool`]. The arrays of one dtype are rows of one block, so that filling them is a
+/// few copies; the masks of one info are one read-only view of `mask_owner`. The dicts are
+/// templates: each step hands out copies of them (a caller may add keys to its infos).
+pub(crate) struct GymInfoSet {
+    template: Py<PyDict>,
+    /// The nested dicts' keys in `template` and their templates.
+    nested: Vec<(Py<PyString>, Py<PyDict>)>,
+    mask_owner: Py<PyArray1<bool>>,
     /// Every float column (`FloatColumn::COUNT x N`), flags and counts likewise.
-    floats: Bound<'py, PyArray1<f64>>,
-    flags: Bound<'py, PyArray1<bool>>,
-    counts: Bound<'py, PyArray1<i64>>,
+    floats: Py<PyArray1<f64>>,
+    flags: Py<PyArray1<bool>>,
+    counts: Py<PyArray1<i64>>,
     /// The shield's commanded and executed velocities, `(N, 2)`.
-    commanded: Bound<'py, PyArray2<f64>>,
-    executed: Bound<'py, PyArray2<f64>>,
+    commanded: Py<PyArray2<f64>>,
+    executed: Py<PyArray2<f64>>,
+    /// Every array the dicts hold (the rows of the blocks, the mask, the velocities).
+    values: Vec<Py<PyAny>>,
 }
 
-impl<'py> GymInfo<'py> {
+impl GymInfoSet {
     /// Every array and dict of an info over `n` environments, zeroed.
-    pub(crate) fn prepare(py: Python<'py>, n: usize) -> Result<Self> {
-        let info = Self {
-            dict: PyDict::new(py),
-            mask: PyArray1::zeros(py, n, false),
-            floats: PyArray1::zeros(py, FloatColumn::COUNT * n, false),
-            flags: PyArray1::zeros(py, FlagColumn::COUNT * n, false),
-            counts: PyArray1::zeros(py, CountColumn::COUNT * n, false),
-            commanded: PyArray2::zeros(py, [n, 2], false),
-            executed: PyArray2::zeros(py, [n, 2], false),
-        };
-        let floats = info.floats.reshape([FloatColumn::COUNT, n])?;
-        let flags = info.flags.reshape([FlagColumn::COUNT, n])?;
-        let counts = info.counts.reshape([CountColumn::COUNT, n])?;
+    pub(crate) fn make(py: Python<'_>, n: usize) -> Result<Self> {
+        let mask_owner = PyArray1::<bool>::zeros(py, n, false);
+        let mask = mask_owner.call_method0(intern!(py, "view"))?;
+        let read_only = PyDict::new(py);
+        read_only.set_item(intern!(py, "write"), false)?;
+        mask.call_method(intern!(py, "setflags"), (), Some(&read_only))?;
+        let blocks = (
+            PyArray1::<f64>::zeros(py, FloatColumn::COUNT * n, false),
+            PyArray1::<bool>::zeros(py, FlagColumn::COUNT * n, false),
+            PyArray1::<i64>::zeros(py, CountColumn::COUNT * n, false),
+        );
+        let commanded = PyArray2::<f64>::zeros(py, [n, 2], false);
+        let executed = PyArray2::<f64>::zeros(py, [n, 2], false);
+        let floats = blocks.0.reshape([FloatColumn::COUNT, n])?;
+        let flags = blocks.1.reshape([FlagColumn::COUNT, n])?;
+        let counts = blocks.2.reshape([CountColumn::COUNT, n])?;
         let f = |c: FloatColumn| floats.get_item(c.index());
         let b = |c: FlagColumn| flags.get_item(c as usize);
         let i = |c: CountColumn| counts.get_item(c as usize);
-        let d = &info.dict;
-        let m = &info.mask;
+        let d = PyDict::new(py);
+        let m = &mask;
         // Each key with its `_key` mask (both interned: the key set is fixed).
         macro_rules! put {
             ($dict:expr, $key:literal, $value:expr) => {{
@@ -182,21 +238,23 @@ impl<'py> GymInfo<'py> {
                 $dict.set_item(intern!(py, concat!("_", $key)), m)?;
             }};
         }
+        let mut nested = Vec::new();
         let (names, masks) = term_keys(py);
-        for (raw, column) in [
-            (false, FloatColumn::Term as fn(usize) -> FloatColumn),
-            (true, FloatColumn::RawTerm),
+        for (key, column) in [
+            (
+                intern!(py, "reward_terms"),
+                FloatColumn::Term as fn(usize) -> FloatColumn,
+            ),
+            (intern!(py, "reward_terms_raw"), FloatColumn::RawTerm),
         ] {
             let sub = PyDict::new(py);
             for (k, (name, mask_name)) in names.iter().zip(masks).enumerate() {
                 sub.set_item(name.bind(py), f(column(k))?)?;
                 sub.set_item(mask_name.bind(py), m)?;
             }
-            if raw {
-                put!(d, "reward_terms_raw", sub);
-            } else {
-                put!(d, "reward_terms", sub);
-            }
+            d.set_item(key, &sub)?;
+            d.set_item(format!("_{key}"), m)?;
+            nested.push((key.clone().unbind(), sub));
         }
         put!(d, "cost", f(FloatColumn::Cost)?);
         let violations = PyDict::new(py);
@@ -204,12 +262,13 @@ impl<'py> GymInfo<'py> {
         put!(violations, "rule15", b(FlagColumn::Rule15)?);
         put!(violations, "rule16", b(FlagColumn::Rule16)?);
         put!(violations, "rule17", b(FlagColumn::Rule17)?);
-        put!(d, "violations", violations);
+        put!(d, "violations", &violations);
+        nested.push((intern!(py, "violations").clone().unbind(), violations));
 
         let shield = PyDict::new(py);
         put!(shield, "intervened", b(FlagColumn::Intervened)?);
-        put!(shield, "commanded", &info.commanded);
-        put!(shield, "executed", &info.executed);
+        put!(shield, "commanded", &commanded);
+        put!(shield, "executed", &executed);
         put!(shield, "correction", f(FloatColumn::Correction)?);
         put!(shield, "infeasible", b(FlagColumn::Infeasible)?);
         put!(shield, "rules_relaxed", b(FlagColumn::RulesRelaxed)?);
@@ -218,7 +277,8 @@ impl<'py> GymInfo<'py> {
         put!(shield, "min_ttc_after", f(FloatColumn::MinTtcAfter)?);
         put!(shield, "n_cones", i(CountColumn::Cones)?);
         put!(shield, "n_rules", i(CountColumn::Rules)?);
-        put!(d, "shield", shield);
+        put!(d, "shield", &shield);
+        nested.push((intern!(py, "shield").clone().unbind(), shield));
 
         put!(d, "collision", b(FlagColumn::Collision)?);
         put!(d, "collisions", i(CountColumn::Collisions)?);
@@ -232,12 +292,80 @@ impl<'py> GymInfo<'py> {
         put!(d, "time", f(FloatColumn::Time)?);
         put!(d, "min_clearance", f(FloatColumn::MinClearance)?);
         put!(d, "min_dcpa", f(FloatColumn::MinDcpa)?);
-        Ok(info)
+        // The arrays the dicts hold, each once (the mask is under every `_key`).
+        let mut values = vec![mask.clone().unbind()];
+        for dict in std::iter::once(&d).chain(nested.iter().map(|(_, sub)| sub)) {
+            for v in dict.values() {
+                if !v.is(&mask) && !v.is_instance_of::<PyDict>() {
+                    values.push(v.unbind());
+                }
+            }
+        }
+        let nested = nested
+            .into_iter()
+            .map(|(key, sub)| (key, sub.unbind()))
+            .collect();
+        Ok(Self {
+            template: d.unbind(),
+            nested,
+            mask_owner: mask_owner.unbind(),
+            floats: blocks.0.unbind(),
+            flags: blocks.1.unbind(),
+            counts: blocks.2.unbind(),
+            commanded: commanded.unbind(),
+            executed: executed.unbind(),
+            values,
+        })
     }
 
+    /// This step's dicts (copies of the templates) and the arrays to fill.
+    pub(crate) fn hand_out<'py>(&self, py: Python<'py>) -> Result<GymInfo<'py>> {
+        let dict = self.template.bind(py).copy()?;
+        for (key, sub) in &self.nested {
+            dict.set_item(key.bind(py), sub.bind(py).copy()?)?;
+        }
+        Ok(GymInfo {
+            dict,
+            mask: self.mask_owner.bind(py).clone(),
+            floats: self.floats.bind(py).clone(),
+            flags: self.flags.bind(py).clone(),
+            counts: self.counts.bind(py).clone(),
+            commanded: self.commanded.bind(py).clone(),
+            executed: self.executed.bind(py).clone(),
+        })
+    }
+}
+
+impl Keepable for GymInfoSet {
+    /// The arrays the dicts hold and the blocks and mask they are views of (a caller reaches
+    /// those through `.base`).
+    fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
+        let mut all: Vec<Py<PyAny>> = self.values.iter().map(|v| v.clone_ref(py)).collect();
+        all.extend([
+            self.mask_owner.clone_ref(py).into_any(),
+            self.floats.clone_ref(py).into_any(),
+            self.flags.clone_ref(py).into_any(),
+            self.counts.clone_ref(py).into_any(),
+        ]);
+        all
+    }
+}
+
+/// One step's info: its dicts and the arrays they hold, to be filled.
+pub(crate) struct GymInfo<'py> {
+    dict: Bound<'py, PyDict>,
+    mask: Bound<'py, PyArray1<bool>>,
+    floats: Bound<'py, PyArray1<f64>>,
+    flags: Bound<'py, PyArray1<bool>>,
+    counts: Bound<'py, PyArray1<i64>>,
+    commanded: Bound<'py, PyArray2<f64>>,
+    executed: Bound<'py, PyArray2<f64>>,
+}
+
+impl<'py> GymInfo<'py> {
     /// Copies the columns into the arrays: rows where `mask` holds, zeros elsewhere (`exact`:
     /// the columns are zero there already). Returns the dict, empty when the mask is (as a
-    /// single environment that did not step has no info); the masks are made read-only.
+    /// single environment that did not step has no info).
     pub(crate) fn fill(
         self,
         cols: &OutcomeColumns,
@@ -249,10 +377,6 @@ impl<'py> GymInfo<'py> {
             return Ok(PyDict::new(py));
         }
         self.mask.readwrite().as_slice_mut()?.copy_from_slice(mask);
-        let read_only = PyDict::new(py);
-        read_only.set_item(intern!(py, "write"), false)?;
-        self.mask
-            .call_method(intern!(py, "setflags"), (), Some(&read_only))?;
         fill_rows(&self.floats, cols.float_block(), mask, exact)?;
         fill_rows(&self.flags, cols.flag_block(), mask, exact)?;
         fill_rows(&self.counts, cols.count_block(), mask, exact)?;
@@ -266,9 +390,7 @@ impl<'py> GymInfo<'py> {
                 dst.copy_from_slice(pairs.as_flattened());
             } else {
                 for ((d, x), &m) in dst.chunks_exact_mut(2).zip(pairs).zip(mask) {
-                    if m {
-                        d.copy_from_slice(x);
-                    }
+                    d.copy_from_slice(if m { x } else { &[0.0; 2] });
                 }
             }
         }
@@ -330,7 +452,11 @@ pub(crate) fn gym_infos<'py>(
         mask.clear();
         mask.extend_from_slice(batch.ended());
         let n = batch.num_envs();
-        Some(GymInfo::prepare(py, n)?.fill(cols, mask, false)?)
+        Some(
+            GymInfoSet::make(py, n)?
+                .hand_out(py)?
+                .fill(cols, mask, false)?,
+        )
     } else {
         None
     };

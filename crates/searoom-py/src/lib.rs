@@ -12,6 +12,7 @@ mod disc;
 mod env;
 mod error;
 mod infos;
+mod kept;
 mod render;
 mod safety;
 mod select;

@@ -1,0 +1,144 @@
+//! Step results kept to be handed out again. A step returns some sixty numpy arrays and dicts;
+//! making them costs more than stepping a dozen environments (about 9 us against a 19 us step
+//! at N = 16, 8 ships and HIVO). A batch keeps the last two sets it handed out, and a later
+//! step fills a set again instead of making a new one, but only when no one else can see it:
+//! every object is back to the references the set itself holds, has no weak references, and
+//! its array header (data, shape, strides, dtype, flags) is as it was made. A caller that keeps
+//! a step's arrays (a rollout buffer, `VecNormalize`'s last observations, a view of one of
+//! them) keeps them unchanged: the batch then makes a new set.
+
+use numpy::npyffi::PyArrayObject;
+use numpy::{PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+/// The sets a batch keeps of one kind: the set handed out by the last step is still held by
+/// the caller's variables while the next step runs; the one before is usually free.
+const KEPT_SETS: usize = 2;
+
+/// What tells that an array is as the set made it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Header {
+    data: usize,
+    nd: i32,
+    dims: [isize; 2],
+    strides: [isize; 2],
+    descr: usize,
+    flags: i32,
+    weak_refs: bool,
+}
+
+/// An array's header (the first two dimensions and strides suffice: every kept array has at
+/// most two, and `nd` tells if that changed).
+#[allow(unsafe_code)]
+fn header(array: &Bound<'_, PyUntypedArray>) -> Header {
+    // SAFETY: `as_array_ptr` points at a live ndarray (borrowed through `array`, with the GIL
+    // held); its fields are read, not written, and `dimensions`/`strides` hold `nd` entries.
+    unsafe {
+        let a = &*array.as_array_ptr().cast::<PyArrayObject>();
+        let f = &a.fields;
+        let nd = f.nd;
+        let at = |p: *mut isize, k: i32| if k < nd { *p.add(k as usize) } else { 0 };
+        Header {
+            data: f.data as usize,
+            nd,
+            dims: [at(f.dimensions, 0), at(f.dimensions, 1)],
+            strides: [at(f.strides, 0), at(f.strides, 1)],
+            descr: f.descr as usize,
+            flags: f.flags,
+            weak_refs: !f.weakreflist.is_null(),
+        }
+    }
+}
+
+/// The object's reference count (`get_refcnt` is deprecated for free-threaded builds, where
+/// counts are split; this crate is built for the GIL's).
+#[allow(unsafe_code)]
+fn refs(object: &Bound<'_, PyAny>) -> isize {
+    // SAFETY: `object` is a live object, borrowed with the GIL held.
+    unsafe { pyo3::ffi::Py_REFCNT(object.as_ptr()) }
+}
+
+/// One object of a kept set, as it was when the set was made.
+struct Mark {
+    object: Py<PyAny>,
+    refs: isize,
+    header: Option<Header>,
+}
+
+/// A set of step objects (`T` holds them) and the marks that tell when it is free.
+struct Kept<T> {
+    value: T,
+    marks: Vec<Mark>,
+}
+
+impl<T> Kept<T> {
+    fn is_free(&self, py: Python<'_>) -> bool {
+        self.marks.iter().all(|m| {
+            let o = m.object.bind(py);
+            refs(o) == m.refs
+                && m.header
+                    .is_none_or(|h| o.cast::<PyUntypedArray>().is_ok_and(|a| header(a) == h))
+        })
+    }
+}
+
+/// A kind of step objects that a [`Pool`] keeps.
+pub(crate) trait Keepable {
+    /// Every object of the set that the caller can reach (arrays and dicts it hands out,
+    /// directly or through copies of templates).
+    fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>>;
+}
+
+/// The kept sets of one kind (see the module docs).
+pub(crate) struct Pool<T> {
+    kept: Vec<Kept<T>>,
+    /// The set a new one replaces when all are held.
+    oldest: usize,
+}
+
+impl<T> Default for Pool<T> {
+    fn default() -> Self {
+        Self {
+            kept: Vec::new(),
+            oldest: 0,
+        }
+    }
+}
+
+impl<T: Keepable> Pool<T> {
+    /// A free kept set, or a new one made by `make` and kept in place of the oldest.
+    pub(crate) fn take(
+        &mut self,
+        py: Python<'_>,
+        make: impl FnOnce() -> crate::error::Result<T>,
+    ) -> crate::error::Result<&T> {
+        if let Some(i) = self.kept.iter().position(|k| k.is_free(py)) {
+            return Ok(&self.kept[i].value);
+        }
+        let value = make()?;
+        let mut marks: Vec<Mark> = value
+            .objects(py)
+            .into_iter()
+            .map(|object| Mark {
+                header: object.bind(py).cast::<PyUntypedArray>().ok().map(header),
+                object,
+                refs: 0,
+            })
+            .collect();
+        // Counted once every mark holds its object: the marks' references are the set's own.
+        for m in &mut marks {
+            m.refs = refs(m.object.bind(py));
+        }
+        let kept = Kept { value, marks };
+        let i = if self.kept.len() < KEPT_SETS {
+            self.kept.push(kept);
+            self.kept.len() - 1
+        } else {
+            let i = self.oldest;
+            self.kept[i] = kept;
+            self.oldest = (i + 1) % KEPT_SETS;
+            i
+        };
+        Ok(&self.kept[i].value)
+    }
+}
