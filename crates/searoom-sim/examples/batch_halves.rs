@@ -1,10 +1,13 @@
-//! The ceiling of a two-thread crew: two independent batches of N/2 environments (seeds
-//! `0..N/2` and `N/2..N`, as one batch of N would have), each stepped serially on its own
-//! thread for the same number of steps, with nothing shared: no claims, no barrier, no common
-//! buffers. Compare with `batch_throughput` on the same arguments:
+//! The two-thread crew against its ceiling, in one process: a batch of N environments on the
+//! crew, and two independent batches of N/2 (seeds `0..N/2` and `N/2..N`, as the batch of N
+//! has), each stepped serially on its own thread with nothing shared. They run in alternating
+//! slices of `steps` steps (the order turned every slice), so that the machine's speed, which
+//! moves by tens of percent within minutes here, moves both alike; each slice's time ratio
+//! halves / crew is one sample.
 //! `cargo run --release -p searoom-sim --example batch_halves -- [envs=256] [ships=8]
-//! [shield=hivo|off] [seconds=5]`. Both warm up the same way (about two episodes).
-//! `SEAROOM_SAME_SEED=1`: every environment runs the same episodes.
+//! [shield=hivo|off] [slices=40] [steps=100]`. Every batch first steps through about two
+//! episodes. `SEAROOM_SAME_SEED=1`: every environment runs the same episodes, so that the two
+//! halves do equal work (otherwise the slower half sets their time).
 
 mod common;
 
@@ -14,69 +17,98 @@ use std::time::Instant;
 use common::{action_pool, arg, batch, same_seed, shield_arg, warm_up};
 use searoom_sim::{Action, Batch, ShieldMode};
 
-/// One half: its batch, observation buffer and a pool of random actions.
-struct Half {
+/// A batch stepped by the example (the crew's or a half), its observation buffer and a pool of
+/// random actions.
+struct Stepped {
     batch: Batch,
     obs: Vec<f32>,
     pool: Vec<Vec<Action>>,
+    k: usize,
 }
 
-impl Half {
-    fn new(n: usize, first_seed: u64, ships: usize, mode: ShieldMode, same: bool) -> Self {
-        let (batch, obs) = batch(n, ships, mode, 1, first_seed, same);
+impl Stepped {
+    /// Built on the calling thread (its memory is that thread's) and warmed up; `threads` as
+    /// for [`Batch::new`].
+    fn new(n: usize, first_seed: u64, ships: usize, mode: ShieldMode, threads: usize) -> Self {
+        let same = same_seed();
+        let (mut batch, mut obs) = batch(n, ships, mode, threads, first_seed, same);
         // Each half draws its own actions, as the halves of one batch would get different
         // ones; on the same episodes both get the same.
         let pool = action_pool(n, if same { 7 } else { 7 + first_seed }, same);
-        Self { batch, obs, pool }
+        warm_up(&mut batch, &pool, &mut obs);
+        Self {
+            batch,
+            obs,
+            pool,
+            k: 0,
+        }
     }
 
-    fn step(&mut self, k: usize) {
-        self.batch
-            .step(&self.pool[k % self.pool.len()], &mut self.obs)
-            .expect("step");
+    fn steps(&mut self, steps: usize) {
+        for _ in 0..steps {
+            self.batch
+                .step(&self.pool[self.k % self.pool.len()], &mut self.obs)
+                .expect("step");
+            self.k += 1;
+        }
     }
-}
-
-/// Builds a half on this thread (its memory is its own), warms it up, waits for the other
-/// half at the barrier, then steps `steps` times; returns the stepping's seconds.
-fn run(half: impl FnOnce() -> Half, steps: usize, start: &Barrier) -> f64 {
-    let mut half = half();
-    warm_up(&mut half.batch, &half.pool, &mut half.obs);
-    start.wait();
-    let t = Instant::now();
-    for k in 0..steps {
-        half.step(k);
-    }
-    t.elapsed().as_secs_f64()
 }
 
 fn main() {
     let n: usize = arg(1, 256).max(2);
     let ships: usize = arg(2, 8);
     let mode = shield_arg(3);
-    let seconds: f64 = arg(4, 5.0);
-    let same = same_seed();
+    let slices: usize = arg(4, 40).max(1);
+    let steps: usize = arg(5, 100).max(1);
     let (a, b) = (n / 2, n - n / 2);
-    // A fixed number of steps, sized by a short serial probe of one half, so that both halves
-    // do the same work and the slower one sets the time.
-    let steps = {
-        let mut probe = Half::new(a, 0, ships, mode, same);
-        let t = Instant::now();
-        let mut k = 0;
-        while t.elapsed().as_secs_f64() < 0.2 {
-            probe.step(k);
-            k += 1;
+    let mut crew = Stepped::new(n, 0, ships, mode, 0);
+    assert!(crew.batch.parallel(), "the crew must run on more than one thread");
+    let (go, done) = (Barrier::new(2), Barrier::new(2));
+    let (mut t_crew, mut t_halves, mut ratios) = (0.0, 0.0, Vec::with_capacity(slices));
+    std::thread::scope(|s| {
+        let (go, done) = (&go, &done);
+        s.spawn(move || {
+            let mut other = Stepped::new(b, a as u64, ships, mode, 1);
+            go.wait(); // built
+            for _ in 0..slices {
+                go.wait();
+                other.steps(steps);
+                done.wait();
+            }
+        });
+        let mut mine = Stepped::new(a, 0, ships, mode, 1);
+        go.wait();
+        for slice in 0..slices {
+            let (mut crew_s, mut halves_s) = (0.0, 0.0);
+            for crew_turn in [slice % 2 == 0, slice % 2 != 0] {
+                if crew_turn {
+                    let t = Instant::now();
+                    crew.steps(steps);
+                    crew_s = t.elapsed().as_secs_f64();
+                } else {
+                    go.wait();
+                    let t = Instant::now();
+                    mine.steps(steps);
+                    done.wait();
+                    halves_s = t.elapsed().as_secs_f64();
+                }
+            }
+            t_crew += crew_s;
+            t_halves += halves_s;
+            ratios.push(crew_s / halves_s);
         }
-        ((k as f64 * seconds / t.elapsed().as_secs_f64()) as usize).max(1)
-    };
-    let start = Barrier::new(2);
-    let (ta, tb) = std::thread::scope(|s| {
-        let other = s.spawn(|| run(|| Half::new(b, a as u64, ships, mode, same), steps, &start));
-        let mine = run(|| Half::new(a, 0, ships, mode, same), steps, &start);
-        (mine, other.join().expect("the other half"))
     });
+    ratios.sort_by(f64::total_cmp);
+    let q = |p: usize| ratios[(p * (ratios.len() - 1)) / 100];
+    let rate = |t: f64| (slices * steps * n) as f64 / t;
     println!(
-        "envs {n} ships {ships} shield {mode:?} halves {a}+{b}, one thread each: {:.0} env-steps/s",
-        (steps * n) as f64 / ta.max(tb)
+        "envs {n} ships {ships} shield {mode:?}: crew {:.0}, halves {a}+{b} {:.0} env-steps/s; \
+         halves / crew per slice: median {:.3} (quartiles {:.3} {:.3}, {slices} slices of \
+         {steps} steps)",
+        rate(t_crew),
+        rate(t_halves),
+        q(50),
+        q(25),
+        q(75),
     );
 }
