@@ -23,7 +23,7 @@ use crate::convert::describe;
 use crate::env::{from_json, state_dict};
 use crate::error::{Error, Result, guard};
 use crate::infos::{
-    GymInfoSet, Sb3Set, Sb3Tuple, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
+    GymInfoSet, Sb3Set, Sb3Tuple, StepArrays, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
 };
 use crate::kept::Pool;
 
@@ -161,13 +161,9 @@ impl PyBatch {
         actions: &Bound<'py, PyAny>,
     ) -> Result<StepTuple<'py>> {
         guard(|| {
-            let out = self.run_step(py, actions, |py, n, d, kept| {
-                Ok(kept
-                    .step
-                    .take(py, || Ok(StepSet::make(py, n, d)))?
-                    .hand_out(py))
-            })?;
-            out.fill(&self.batch, &self.obs)
+            let arrays = self.step_arrays(py)?;
+            self.run_step(py, actions, arrays.obs(), |_, _| Ok(()))?;
+            arrays.fill(&self.batch)
         })
     }
 
@@ -188,12 +184,12 @@ impl PyBatch {
         Option<Bound<'py, PyDict>>,
     )> {
         guard(|| {
-            let (arrays, info) = self.run_step(py, actions, |py, n, d, kept| {
-                let arrays = kept.step.take(py, || Ok(StepSet::make(py, n, d)))?;
-                let info = kept.info.take(py, || GymInfoSet::make(py, n))?;
-                Ok((arrays.hand_out(py), info.hand_out(py)?))
+            let arrays = self.step_arrays(py)?;
+            let n = self.batch.num_envs();
+            let info = self.run_step(py, actions, arrays.obs(), |py, kept| {
+                kept.info.take(py, || GymInfoSet::make(py, n))?.hand_out(py)
             })?;
-            let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch, &self.obs)?;
+            let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch)?;
             let (infos, final_info) = gym_infos(py, &self.batch, info, &mut self.mask)?;
             Ok((obs, rewards, terminated, truncated, infos, final_info))
         })
@@ -207,12 +203,14 @@ impl PyBatch {
         actions: &Bound<'py, PyAny>,
     ) -> Result<Sb3Tuple<'py>> {
         guard(|| {
-            let out = self.run_step(py, actions, |py, n, d, kept| {
-                kept.sb3
-                    .take(py, || Ok(Sb3Set::make(py, n, d)))?
-                    .hand_out(py)
-            })?;
-            out.fill(&self.batch, &self.obs)
+            let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
+            let arrays = self
+                .kept
+                .sb3
+                .take(py, || Ok(Sb3Set::make(py, n, d)))?
+                .hand_out(py);
+            let infos = self.run_step(py, actions, arrays.obs(), |py, _| prepare_sb3(py, n))?;
+            arrays.fill(&self.batch, infos)
         })
     }
 
@@ -379,29 +377,40 @@ impl PyBatch {
 }
 
 impl PyBatch {
-    /// Reads `actions`, starts a step, runs `prepare(py, num_envs, observation values)` with
-    /// the GIL while the crew's helpers step (the objects the step returns), then joins the
-    /// step with the GIL released. The step's error comes first, then `prepare`'s (a step
-    /// that ran but whose objects could not be made: the batch has moved on).
+    /// A set of step arrays: a kept one when free, else a new one.
+    fn step_arrays<'py>(&mut self, py: Python<'py>) -> Result<StepArrays<'py>> {
+        let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
+        Ok(self
+            .kept
+            .step
+            .take(py, || Ok(StepSet::make(py, n, d)))?
+            .hand_out(py))
+    }
+
+    /// Reads `actions`, starts a step that writes its observations straight into `obs` (an
+    /// `(N, obs_len)` array no one else holds), runs `prepare` with the GIL while the crew's
+    /// helpers step (the other objects the step returns), then joins the step with the GIL
+    /// released. The step's error comes first, then `prepare`'s (a step that ran but whose
+    /// objects could not be made: the batch has moved on).
     fn run_step<'py, T>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-        prepare: impl FnOnce(Python<'py>, usize, usize, &mut KeptSets) -> Result<T>,
+        obs: &Bound<'py, PyArray2<f32>>,
+        prepare: impl FnOnce(Python<'py>, &mut KeptSets) -> Result<T>,
     ) -> Result<T> {
         read_actions(actions, self.batch.action_kind(), &mut self.actions)?;
-        let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
+        let mut rows = obs.readwrite();
         let Self {
             batch,
-            obs,
             actions,
             kept,
             ..
         } = self;
         let (prepared, joined) = batch.step_overlapped(
             actions,
-            obs,
-            || prepare(py, n, d, kept),
+            rows.as_slice_mut()?,
+            || prepare(py, kept),
             |join| py.detach(|| guard(|| Ok(join()?))),
         )?;
         joined?;

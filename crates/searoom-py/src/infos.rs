@@ -72,10 +72,14 @@ pub(crate) type StepTuple<'py> = (
 );
 
 impl<'py> StepArrays<'py> {
-    /// Copies the batch's last step (observations from `obs`) into the arrays.
-    pub(crate) fn fill(self, batch: &Batch, obs: &[f32]) -> Result<StepTuple<'py>> {
+    /// The observations' array, which the step writes into.
+    pub(crate) fn obs(&self) -> &Bound<'py, PyArray2<f32>> {
+        &self.obs
+    }
+
+    /// Copies the batch's last step (but the observations, written already) into the arrays.
+    pub(crate) fn fill(self, batch: &Batch) -> Result<StepTuple<'py>> {
         let cols = batch.columns();
-        self.obs.readwrite().as_slice_mut()?.copy_from_slice(obs);
         for (a, c) in [
             (&self.terminated, FlagColumn::Terminated),
             (&self.truncated, FlagColumn::Truncated),
@@ -90,8 +94,8 @@ impl<'py> StepArrays<'py> {
     }
 }
 
-/// The arrays of stable-baselines3's step, kept by a batch's [`Pool`](crate::kept::Pool): observations, float32
-/// rewards, dones (the info list is new every step).
+/// The arrays of stable-baselines3's step, kept by a batch's [`Pool`](crate::kept::Pool):
+/// observations, float32 rewards, dones (the info list is new every step).
 pub(crate) struct Sb3Set {
     obs: Py<PyArray2<f32>>,
     rewards: Py<PyArray1<f32>>,
@@ -108,14 +112,13 @@ impl Sb3Set {
         }
     }
 
-    /// The arrays and N empty info dicts, to be filled by this step.
-    pub(crate) fn hand_out<'py>(&self, py: Python<'py>) -> Result<Sb3Arrays<'py>> {
-        Ok(Sb3Arrays {
+    /// The arrays, to be filled by this step.
+    pub(crate) fn hand_out<'py>(&self, py: Python<'py>) -> Sb3Arrays<'py> {
+        Sb3Arrays {
             obs: self.obs.bind(py).clone(),
             rewards: self.rewards.bind(py).clone(),
             dones: self.dones.bind(py).clone(),
-            infos: prepare_sb3(py, self.dones.bind(py).len()?)?,
-        })
+        }
     }
 }
 
@@ -134,7 +137,6 @@ pub(crate) struct Sb3Arrays<'py> {
     obs: Bound<'py, PyArray2<f32>>,
     rewards: Bound<'py, PyArray1<f32>>,
     dones: Bound<'py, PyArray1<bool>>,
-    infos: Bound<'py, PyList>,
 }
 
 /// stable-baselines3's step tuple, as Python receives it.
@@ -146,11 +148,16 @@ pub(crate) type Sb3Tuple<'py> = (
 );
 
 impl<'py> Sb3Arrays<'py> {
-    /// Copies the batch's last step in: rewards as float32, `dones` terminated or truncated,
-    /// the ended environments' infos (`fill_sb3`).
-    pub(crate) fn fill(self, batch: &Batch, obs: &[f32]) -> Result<Sb3Tuple<'py>> {
+    /// The observations' array, which the step writes into.
+    pub(crate) fn obs(&self) -> &Bound<'py, PyArray2<f32>> {
+        &self.obs
+    }
+
+    /// Copies the batch's last step in (but the observations, written already): rewards as
+    /// float32, `dones` terminated or truncated, and into `infos` (N empty dicts) the ended
+    /// environments' infos (`fill_sb3`).
+    pub(crate) fn fill(self, batch: &Batch, infos: Bound<'py, PyList>) -> Result<Sb3Tuple<'py>> {
         let cols = batch.columns();
-        self.obs.readwrite().as_slice_mut()?.copy_from_slice(obs);
         let mut rewards = self.rewards.readwrite();
         let reward = cols.float(FloatColumn::Reward);
         for (r, &x) in rewards.as_slice_mut()?.iter_mut().zip(reward) {
@@ -165,8 +172,8 @@ impl<'py> Sb3Arrays<'py> {
             *done = a || b;
         }
         drop((rewards, dones));
-        fill_sb3(&self.infos, batch)?;
-        Ok((self.obs, self.rewards, self.dones, self.infos))
+        fill_sb3(&infos, batch)?;
+        Ok((self.obs, self.rewards, self.dones, infos))
     }
 }
 

@@ -62,7 +62,10 @@ fn main() {
     let steps: usize = arg(5, 100).max(1);
     let (a, b) = (n / 2, n - n / 2);
     let mut crew = Stepped::new(n, 0, ships, mode, 0);
-    assert!(crew.batch.parallel(), "the crew must run on more than one thread");
+    assert!(
+        crew.batch.parallel(),
+        "the crew must run on more than one thread"
+    );
     let (go, done) = (Barrier::new(2), Barrier::new(2));
     let (mut t_crew, mut t_halves, mut ratios) = (0.0, 0.0, Vec::with_capacity(slices));
     std::thread::scope(|s| {
