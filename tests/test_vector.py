@@ -243,6 +243,18 @@ def test_kept_step_objects_are_filled_again_only_when_no_one_holds_them():
     np.testing.assert_array_equal(obs_ref(), obs_copy)
     del obs_ref
 
+    # A caller that keeps every step's results gets new objects each step; once it lets go
+    # of them, kept sets come back within a few dozen steps.
+    every = [envs.step(act[100 + j]) for j in range(40)]
+    assert len({id(o[0]) for o in every}) == len({id(o[4]["cost"]) for o in every}) == 40
+    del every
+    again = []
+    for j in range(70):
+        out = envs.step(act[j])
+        again.append(ids(out))
+        del out
+    assert len(set(again[-10:])) == 1, "kept sets are back"
+
     out = envs.step(act[70])
     out[0].shape = (-1,)  # a header changed in place
     holders = {id(out[0])}

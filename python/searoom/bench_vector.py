@@ -2,14 +2,14 @@
 prints Markdown tables.
 
     python -m searoom.bench_vector [--sizes 1 16 64 256 1024] [--ships 0 8 64]
-        [--shields off hivo] [--seconds 1.0] [--memory] [--ppo]
+        [--shields off hivo] [--seconds 1.0] [--hold 1] [--memory] [--ppo]
 
 Implementations, all stepping `multi_ship` scenarios (0 ships: open water) with uniform random
 continuous actions drawn before timing:
 
 - `rust`: the native batch stepped by a loop inside Rust (`Batch._bench_steps`), nothing
   crossing into Python: the reference for the cost of the Python boundary;
-- `gym`: `searoom.vector.SearoomVectorEnv.step` (Gymnasium infos built every step);
+- `gym`: `searoom.vector.SearoomVectorEnv.step` (Gymnasium's infos every step);
 - `sb3`: `searoom.vector.SearoomVecEnv.step` (stable-baselines3 infos);
 - `sync`: Gymnasium's `SyncVectorEnv` of `SearoomEnv`;
 - `dummy`: stable-baselines3's `DummyVecEnv` of `SearoomEnv`;
@@ -20,7 +20,9 @@ The three native implementations of a cell run in ten alternating slices (`nativ
 so that the machine's speed changing during a cell moves them together; `rust` steps the
 `gym` env's own batch, so both see the same episodes at the same phase, and every batch is
 first stepped through about two episodes, so that its environments no longer meet their
-traffic together. `rust / gym` compares like with like.
+traffic together. `rust / gym` compares like with like. The Python loops hold the results of
+their last `--hold` steps (1, as `obs, ... = envs.step(a)` does; 64: a loop that keeps what it
+gets, where every step makes new arrays).
 
 `--memory` steps the native Gymnasium batch (N = 256, 8 ships, HIVO) for 10 million env-steps
 and reports resident memory after 100 thousand and after 10 million. `--ppo` compares the
@@ -33,6 +35,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -91,12 +94,20 @@ def warm_up(native: Any, steps: int = 1500, seconds: float = 3.0) -> None:
 
 
 def native_rates(
-    impls: list[str], n: int, ships: int, shield: str, seconds: float, rounds: int = 10
+    impls: list[str],
+    n: int,
+    ships: int,
+    shield: str,
+    seconds: float,
+    rounds: int = 10,
+    hold: int = 1,
 ) -> dict[str, float]:
     """Env-steps per second of the native implementations among `impls` (`rust` on the `gym`
     batch, `sb3` on its own), run in `rounds` alternating slices (the order turned each round)
     of `seconds / rounds` each: a change of the machine's speed during the cell moves them
-    together, so their ratios hold steadier than their rates."""
+    together, so their ratios hold steadier than their rates. The Python loops hold the
+    results of their last `hold` steps, as a loop's variables hold the last one (`obs, ... =
+    envs.step(a)`); a batch fills the arrays of a step again only once nothing holds them."""
     kwargs = env_kwargs(ships, shield)
     pool = action_pool(n)
     clock = time.perf_counter
@@ -122,11 +133,15 @@ def native_rates(
 
     def looped(step: Callable[[int], Any]) -> Callable[[float], tuple[int, float]]:
         step(0)  # warm up (first-touch of buffers, pool start)
+        held: deque[Any] = deque(maxlen=max(hold, 1))
 
         def run(budget: float) -> tuple[int, float]:
             start, k = clock(), 0
             while True:
-                step(k)
+                out = step(k)
+                if hold > 0:
+                    held.append(out)
+                del out
                 k += 1
                 elapsed = clock() - start
                 if elapsed >= budget and k >= 3:
@@ -181,7 +196,7 @@ def throughput_table(args: argparse.Namespace) -> None:
         for shield in args.shields:
             for n in args.sizes:
                 native = [c for c in cols if c in NATIVE]
-                rates = native_rates(native, n, ships, shield, args.seconds)
+                rates = native_rates(native, n, ships, shield, args.seconds, hold=args.hold)
                 for impl in cols:
                     if impl in NATIVE:
                         continue
@@ -268,6 +283,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--impls", nargs="*", default=list(IMPLS), choices=IMPLS)
     parser.add_argument("--seconds", type=float, default=1.0, help="time per cell")
     parser.add_argument("--subproc-max", type=int, default=16)
+    parser.add_argument(
+        "--hold",
+        type=int,
+        default=1,
+        help="results of the last steps the native Python loops hold (1: a loop's variables)",
+    )
     parser.add_argument("--python-max", type=int, default=1024, help="largest sync/dummy N")
     parser.add_argument("--memory", action="store_true", help="also the 10M-step memory check")
     parser.add_argument("--ppo", action="store_true", help="also PPO versus CartPole")

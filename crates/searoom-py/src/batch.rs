@@ -187,7 +187,7 @@ impl PyBatch {
             let arrays = self.step_arrays(py)?;
             let n = self.batch.num_envs();
             let info = self.run_step(py, actions, arrays.obs(), |py, kept| {
-                kept.info.take(py, || GymInfoSet::make(py, n))?.hand_out(py)
+                GymInfoSet::hand_out(kept.info.take(py, || GymInfoSet::make(py, n))?, py)
             })?;
             let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch)?;
             let (infos, final_info) = gym_infos(py, &self.batch, info, &mut self.mask)?;
@@ -208,6 +208,7 @@ impl PyBatch {
                 .kept
                 .sb3
                 .take(py, || Ok(Sb3Set::make(py, n, d)))?
+                .get()
                 .hand_out(py);
             let infos = self.run_step(py, actions, arrays.obs(), |py, _| prepare_sb3(py, n))?;
             arrays.fill(&self.batch, infos)
@@ -227,7 +228,12 @@ impl PyBatch {
         guard(|| {
             let n = self.batch.num_envs();
             let info = self.kept.info.take(py, || GymInfoSet::make(py, n))?;
-            gym_infos(py, &self.batch, info.hand_out(py)?, &mut self.mask)
+            gym_infos(
+                py,
+                &self.batch,
+                GymInfoSet::hand_out(info, py)?,
+                &mut self.mask,
+            )
         })
     }
 
@@ -384,6 +390,7 @@ impl PyBatch {
             .kept
             .step
             .take(py, || Ok(StepSet::make(py, n, d)))?
+            .get()
             .hand_out(py))
     }
 

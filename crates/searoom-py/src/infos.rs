@@ -11,7 +11,7 @@ use pyo3::types::{PyDict, PyList, PyString};
 use searoom_sim::{Batch, CountColumn, FlagColumn, FloatColumn, OutcomeColumns, RewardTerms};
 
 use crate::error::Result;
-use crate::kept::Keepable;
+use crate::kept::{Keepable, Taken};
 
 /// The arrays of a step tuple, kept by a batch's [`Pool`](crate::kept::Pool): observations `(N, obs_len)`,
 /// rewards, terminated, truncated.
@@ -325,20 +325,27 @@ impl GymInfoSet {
         })
     }
 
-    /// This step's dicts (copies of the templates) and the arrays to fill.
-    pub(crate) fn hand_out<'py>(&self, py: Python<'py>) -> Result<GymInfo<'py>> {
-        let dict = self.template.bind(py).copy()?;
-        for (key, sub) in &self.nested {
-            dict.set_item(key.bind(py), sub.bind(py).copy()?)?;
-        }
+    /// This step's dicts and the arrays to fill: copies of a kept set's templates, a set
+    /// not kept's own dicts.
+    pub(crate) fn hand_out<'py>(taken: Taken<'_, Self>, py: Python<'py>) -> Result<GymInfo<'py>> {
+        let set = taken.get();
+        let dict = if matches!(taken, Taken::Kept(_)) {
+            let dict = set.template.bind(py).copy()?;
+            for (key, sub) in &set.nested {
+                dict.set_item(key.bind(py), sub.bind(py).copy()?)?;
+            }
+            dict
+        } else {
+            set.template.bind(py).clone()
+        };
         Ok(GymInfo {
             dict,
-            mask: self.mask_owner.bind(py).clone(),
-            floats: self.floats.bind(py).clone(),
-            flags: self.flags.bind(py).clone(),
-            counts: self.counts.bind(py).clone(),
-            commanded: self.commanded.bind(py).clone(),
-            executed: self.executed.bind(py).clone(),
+            mask: set.mask_owner.bind(py).clone(),
+            floats: set.floats.bind(py).clone(),
+            flags: set.flags.bind(py).clone(),
+            counts: set.counts.bind(py).clone(),
+            commanded: set.commanded.bind(py).clone(),
+            executed: set.executed.bind(py).clone(),
         })
     }
 }
@@ -459,11 +466,8 @@ pub(crate) fn gym_infos<'py>(
         mask.clear();
         mask.extend_from_slice(batch.ended());
         let n = batch.num_envs();
-        Some(
-            GymInfoSet::make(py, n)?
-                .hand_out(py)?
-                .fill(cols, mask, false)?,
-        )
+        let set = Taken::Fresh(GymInfoSet::make(py, n)?);
+        Some(GymInfoSet::hand_out(set, py)?.fill(cols, mask, false)?)
     } else {
         None
     };

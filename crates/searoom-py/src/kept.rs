@@ -15,6 +15,13 @@ use pyo3::prelude::*;
 /// the caller's variables while the next step runs; the one before is usually free.
 const KEPT_SETS: usize = 2;
 
+/// Steps in a row that found no kept set free, after which new sets are handed out without
+/// being kept (a caller that keeps every step's results, e.g. in a list, would otherwise pay
+/// for marking and copying sets never filled again); one in [`RETRY_EVERY`] is kept still, so
+/// that a caller who stops holding them gets kept sets back.
+const MISSES_BEFORE_FRESH: u32 = 4;
+const RETRY_EVERY: u32 = 32;
+
 /// What tells that an array is as the set made it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Header {
@@ -94,6 +101,8 @@ pub(crate) struct Pool<T> {
     kept: Vec<Kept<T>>,
     /// The set a new one replaces when all are held.
     oldest: usize,
+    /// Steps in a row that found no kept set free.
+    misses: u32,
 }
 
 impl<T> Default for Pool<T> {
@@ -101,21 +110,45 @@ impl<T> Default for Pool<T> {
         Self {
             kept: Vec::new(),
             oldest: 0,
+            misses: 0,
+        }
+    }
+}
+
+/// A set taken from a [`Pool`]: a kept one (free, or new and kept from now on) or a new one
+/// that is not kept.
+pub(crate) enum Taken<'a, T> {
+    Kept(&'a T),
+    Fresh(T),
+}
+
+impl<T> Taken<'_, T> {
+    /// The set.
+    pub(crate) fn get(&self) -> &T {
+        match self {
+            Self::Kept(t) => t,
+            Self::Fresh(t) => t,
         }
     }
 }
 
 impl<T: Keepable> Pool<T> {
-    /// A free kept set, or a new one made by `make` and kept in place of the oldest.
+    /// A free kept set, or a new one made by `make`: kept in place of the oldest, unless the
+    /// last steps found none free (see [`MISSES_BEFORE_FRESH`]).
     pub(crate) fn take(
         &mut self,
         py: Python<'_>,
         make: impl FnOnce() -> crate::error::Result<T>,
-    ) -> crate::error::Result<&T> {
+    ) -> crate::error::Result<Taken<'_, T>> {
         if let Some(i) = self.kept.iter().position(|k| k.is_free(py)) {
-            return Ok(&self.kept[i].value);
+            self.misses = 0;
+            return Ok(Taken::Kept(&self.kept[i].value));
         }
+        self.misses = self.misses.saturating_add(1);
         let value = make()?;
+        if self.misses > MISSES_BEFORE_FRESH && self.misses % RETRY_EVERY != 0 {
+            return Ok(Taken::Fresh(value));
+        }
         let mut marks: Vec<Mark> = value
             .objects(py)
             .into_iter()
@@ -139,6 +172,6 @@ impl<T: Keepable> Pool<T> {
             self.oldest = (i + 1) % KEPT_SETS;
             i
         };
-        Ok(&self.kept[i].value)
+        Ok(Taken::Kept(&self.kept[i].value))
     }
 }
