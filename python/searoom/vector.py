@@ -15,7 +15,9 @@ chain of `SearoomEnv.reset`), so a batch reproduces N independent environments.
   `infos[i]["terminal_observation"]`, `infos[i]["TimeLimit.truncated"]`, `is_success`);
   `make_sb3_vec_env(id, num_envs, seed)` builds it for a registered id.
 
-Every returned array is new: nothing returned is overwritten by a later step.
+Nothing returned is overwritten by a later step while anything holds it: a batch fills the
+arrays and dicts of an earlier step again only once no one holds any of them (no reference, no
+weak reference, the arrays' shapes and flags as made), else it makes new ones.
 """
 
 from __future__ import annotations

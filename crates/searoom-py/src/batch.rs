@@ -153,7 +153,8 @@ impl PyBatch {
 
     /// Steps every environment; `actions` is a float32/float64 array of shape (N, 2) in
     /// [-1, 1] (continuous) or an integer array of shape (N,) (discrete). Returns (obs,
-    /// rewards float64, terminated, truncated), each a new array; `gym_infos()` and
+    /// rewards float64, terminated, truncated), arrays no one else holds (a kept set filled
+    /// again, or new ones; see `kept.rs`); `gym_infos()` and
     /// `sb3_infos()` have the rest.
     fn step<'py>(
         &mut self,
@@ -168,8 +169,8 @@ impl PyBatch {
     }
 
     /// One step for Gymnasium's `VectorEnv.step`: `(obs, rewards, terminated, truncated,
-    /// infos, final_info)` as `step()` and `gym_infos()` give them, every returned object made
-    /// while the crew's helpers step (so their cost overlaps the step's).
+    /// infos, final_info)` as `step()` and `gym_infos()` give them, the info dicts copied (and
+    /// new arrays made, when no kept set is free) while the crew's helpers step.
     #[allow(clippy::type_complexity)]
     fn step_gym<'py>(
         &mut self,
