@@ -23,9 +23,9 @@ use crate::convert::describe;
 use crate::env::{from_json, state_dict};
 use crate::error::{Error, Result, guard};
 use crate::infos::{
-    GymInfoSet, Sb3Set, Sb3Tuple, StepArrays, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
+    GymInfoSet, ObsArray, Sb3Set, Sb3Tuple, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
 };
-use crate::kept::Pool;
+use crate::kept::{Keepable, Pool};
 
 fn autoreset_from_name(name: &str) -> Result<Autoreset> {
     match name {
@@ -162,8 +162,15 @@ impl PyBatch {
         actions: &Bound<'py, PyAny>,
     ) -> Result<StepTuple<'py>> {
         guard(|| {
-            let arrays = self.step_arrays(py)?;
-            self.run_step(py, actions, arrays.obs(), |_, _| Ok(()))?;
+            let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
+            let (arrays, ()) = self.step_into(
+                py,
+                actions,
+                |kept| &mut kept.step,
+                || Ok(StepSet::make(py, n, d)),
+                |set| set.hand_out(py),
+                |_, _| Ok(()),
+            )?;
             arrays.fill(&self.batch)
         })
     }
@@ -185,11 +192,17 @@ impl PyBatch {
         Option<Bound<'py, PyDict>>,
     )> {
         guard(|| {
-            let arrays = self.step_arrays(py)?;
-            let n = self.batch.num_envs();
-            let info = self.run_step(py, actions, arrays.obs(), |py, kept| {
-                GymInfoSet::hand_out(kept.info.take(py, || GymInfoSet::make(py, n))?, py)
-            })?;
+            let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
+            let (arrays, info) = self.step_into(
+                py,
+                actions,
+                |kept| &mut kept.step,
+                || Ok(StepSet::make(py, n, d)),
+                |set| set.hand_out(py),
+                |py, kept| {
+                    GymInfoSet::hand_out(kept.info.take(py, || GymInfoSet::make(py, n))?, py)
+                },
+            )?;
             let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch)?;
             let (infos, final_info) = gym_infos(py, &self.batch, info, &mut self.mask)?;
             Ok((obs, rewards, terminated, truncated, infos, final_info))
@@ -205,13 +218,14 @@ impl PyBatch {
     ) -> Result<Sb3Tuple<'py>> {
         guard(|| {
             let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
-            let arrays = self
-                .kept
-                .sb3
-                .take(py, || Ok(Sb3Set::make(py, n, d)))?
-                .get()
-                .hand_out(py);
-            let infos = self.run_step(py, actions, arrays.obs(), |py, _| prepare_sb3(py, n))?;
+            let (arrays, infos) = self.step_into(
+                py,
+                actions,
+                |kept| &mut kept.sb3,
+                || Ok(Sb3Set::make(py, n, d)),
+                |set| set.hand_out(py),
+                |py, _| prepare_sb3(py, n),
+            )?;
             arrays.fill(&self.batch, infos)
         })
     }
@@ -384,40 +398,66 @@ impl PyBatch {
 }
 
 impl PyBatch {
-    /// A set of step arrays: a kept one when free, else a new one.
-    fn step_arrays<'py>(&mut self, py: Python<'py>) -> Result<StepArrays<'py>> {
-        let (n, d) = (self.batch.num_envs(), self.batch.observation_len());
-        Ok(self
-            .kept
-            .step
-            .take(py, || Ok(StepSet::make(py, n, d)))?
-            .get()
-            .hand_out(py))
+    /// A step whose observations go straight into the array it returns when a kept set of
+    /// `pool` is free (`hand_out` gives its arrays); otherwise into the batch's buffer, while
+    /// a new set is made during the step (`make`, its cost overlapping the helpers' work) and
+    /// the rows copied in after. `prepare` makes the step's other objects during the step.
+    #[allow(clippy::too_many_arguments)]
+    fn step_into<'py, S: Keepable, A: ObsArray<'py>, T>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+        pool: impl Fn(&mut KeptSets) -> &mut Pool<S>,
+        make: impl FnOnce() -> Result<S>,
+        hand_out: impl Fn(&S) -> A,
+        prepare: impl FnOnce(Python<'py>, &mut KeptSets) -> Result<T>,
+    ) -> Result<(A, T)> {
+        if let Some(i) = pool(&mut self.kept).free(py) {
+            let arrays = hand_out(pool(&mut self.kept).kept(i));
+            let prepared = self.run_step(py, actions, Some(arrays.obs()), prepare)?;
+            return Ok((arrays, prepared));
+        }
+        let (arrays, prepared) = self.run_step(py, actions, None, |py, kept| {
+            let arrays = hand_out(pool(kept).make(py, make)?.get());
+            Ok((arrays, prepare(py, kept)?))
+        })?;
+        arrays
+            .obs()
+            .readwrite()
+            .as_slice_mut()?
+            .copy_from_slice(&self.obs);
+        Ok((arrays, prepared))
     }
 
-    /// Reads `actions`, starts a step that writes its observations straight into `obs` (an
-    /// `(N, obs_len)` array no one else holds), runs `prepare` with the GIL while the crew's
-    /// helpers step (the other objects the step returns), then joins the step with the GIL
-    /// released. The step's error comes first, then `prepare`'s (a step that ran but whose
-    /// objects could not be made: the batch has moved on).
+    /// Reads `actions`, starts a step that writes its observations into `obs` (an
+    /// `(N, obs_len)` array no one else holds) or, given none, into the batch's buffer, runs
+    /// `prepare` with the GIL while the crew's helpers step (the other objects the step
+    /// returns), then joins the step with the GIL released. The step's error comes first, then
+    /// `prepare`'s (a step that ran but whose objects could not be made: the batch has moved
+    /// on).
     fn run_step<'py, T>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-        obs: &Bound<'py, PyArray2<f32>>,
+        obs: Option<&Bound<'py, PyArray2<f32>>>,
         prepare: impl FnOnce(Python<'py>, &mut KeptSets) -> Result<T>,
     ) -> Result<T> {
         read_actions(actions, self.batch.action_kind(), &mut self.actions)?;
-        let mut rows = obs.readwrite();
+        let mut rows = obs.map(|o| o.readwrite());
         let Self {
             batch,
+            obs: buffer,
             actions,
             kept,
             ..
         } = self;
+        let out = match rows.as_mut() {
+            Some(rows) => rows.as_slice_mut()?,
+            None => buffer,
+        };
         let (prepared, joined) = batch.step_overlapped(
             actions,
-            rows.as_slice_mut()?,
+            out,
             || prepare(py, kept),
             |join| py.detach(|| guard(|| Ok(join()?))),
         )?;

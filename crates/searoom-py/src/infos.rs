@@ -71,12 +71,24 @@ pub(crate) type StepTuple<'py> = (
     Bound<'py, PyArray1<bool>>,
 );
 
-impl<'py> StepArrays<'py> {
-    /// The observations' array, which the step writes into.
-    pub(crate) fn obs(&self) -> &Bound<'py, PyArray2<f32>> {
+/// Step arrays with an `(N, obs_len)` observations' array.
+pub(crate) trait ObsArray<'py> {
+    fn obs(&self) -> &Bound<'py, PyArray2<f32>>;
+}
+
+impl<'py> ObsArray<'py> for StepArrays<'py> {
+    fn obs(&self) -> &Bound<'py, PyArray2<f32>> {
         &self.obs
     }
+}
 
+impl<'py> ObsArray<'py> for Sb3Arrays<'py> {
+    fn obs(&self) -> &Bound<'py, PyArray2<f32>> {
+        &self.obs
+    }
+}
+
+impl<'py> StepArrays<'py> {
     /// Copies the batch's last step (but the observations, written already) into the arrays.
     pub(crate) fn fill(self, batch: &Batch) -> Result<StepTuple<'py>> {
         let cols = batch.columns();
@@ -148,11 +160,6 @@ pub(crate) type Sb3Tuple<'py> = (
 );
 
 impl<'py> Sb3Arrays<'py> {
-    /// The observations' array, which the step writes into.
-    pub(crate) fn obs(&self) -> &Bound<'py, PyArray2<f32>> {
-        &self.obs
-    }
-
     /// Copies the batch's last step in (but the observations, written already): rewards as
     /// float32, `dones` terminated or truncated, and into `infos` (N empty dicts) the ended
     /// environments' infos (`fill_sb3`).
@@ -203,6 +210,8 @@ pub(crate) struct GymInfoSet {
     template: Py<PyDict>,
     /// The nested dicts' keys in `template` and their templates.
     nested: Vec<(Py<PyString>, Py<PyDict>)>,
+    /// The masks: a read-only view of `mask_owner`, which the fill writes.
+    mask: Py<PyAny>,
     mask_owner: Py<PyArray1<bool>>,
     /// Every float column (`FloatColumn::COUNT x N`), flags and counts likewise.
     floats: Py<PyArray1<f64>>,
@@ -211,8 +220,6 @@ pub(crate) struct GymInfoSet {
     /// The shield's commanded and executed velocities, `(N, 2)`.
     commanded: Py<PyArray2<f64>>,
     executed: Py<PyArray2<f64>>,
-    /// Every array the dicts hold (the rows of the blocks, the mask, the velocities).
-    values: Vec<Py<PyAny>>,
 }
 
 impl GymInfoSet {
@@ -299,15 +306,6 @@ impl GymInfoSet {
         put!(d, "time", f(FloatColumn::Time)?);
         put!(d, "min_clearance", f(FloatColumn::MinClearance)?);
         put!(d, "min_dcpa", f(FloatColumn::MinDcpa)?);
-        // The arrays the dicts hold, each once (the mask is under every `_key`).
-        let mut values = vec![mask.clone().unbind()];
-        for dict in std::iter::once(&d).chain(nested.iter().map(|(_, sub)| sub)) {
-            for v in dict.values() {
-                if !v.is(&mask) && !v.is_instance_of::<PyDict>() {
-                    values.push(v.unbind());
-                }
-            }
-        }
         let nested = nested
             .into_iter()
             .map(|(key, sub)| (key, sub.unbind()))
@@ -315,13 +313,13 @@ impl GymInfoSet {
         Ok(Self {
             template: d.unbind(),
             nested,
+            mask: mask.unbind(),
             mask_owner: mask_owner.unbind(),
             floats: blocks.0.unbind(),
             flags: blocks.1.unbind(),
             counts: blocks.2.unbind(),
             commanded: commanded.unbind(),
             executed: executed.unbind(),
-            values,
         })
     }
 
@@ -351,16 +349,26 @@ impl GymInfoSet {
 }
 
 impl Keepable for GymInfoSet {
-    /// The arrays the dicts hold and the blocks and mask they are views of (a caller reaches
-    /// those through `.base`).
+    /// The arrays the dicts hold, each once (the mask is under every `_key`), and the blocks
+    /// and mask they are views of (a caller reaches those through `.base`).
     fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
-        let mut all: Vec<Py<PyAny>> = self.values.iter().map(|v| v.clone_ref(py)).collect();
-        all.extend([
+        let mut all: Vec<Py<PyAny>> = vec![
             self.mask_owner.clone_ref(py).into_any(),
             self.floats.clone_ref(py).into_any(),
             self.flags.clone_ref(py).into_any(),
             self.counts.clone_ref(py).into_any(),
-        ]);
+        ];
+        let mask = self.mask.bind(py);
+        all.push(mask.clone().into_any().unbind());
+        let template = self.template.bind(py);
+        let dicts = std::iter::once(template).chain(self.nested.iter().map(|(_, d)| d.bind(py)));
+        for dict in dicts {
+            for v in dict.values() {
+                if !v.is(mask) && !v.is_instance_of::<PyDict>() {
+                    all.push(v.unbind());
+                }
+            }
+        }
         all
     }
 }

@@ -133,17 +133,37 @@ impl<T> Taken<'_, T> {
 }
 
 impl<T: Keepable> Pool<T> {
-    /// A free kept set, or a new one made by `make`: kept in place of the oldest, unless the
-    /// last steps found none free (see [`MISSES_BEFORE_FRESH`]).
+    /// A free kept set, or a new one made by `make` (see [`Pool::make`]).
     pub(crate) fn take(
         &mut self,
         py: Python<'_>,
         make: impl FnOnce() -> crate::error::Result<T>,
     ) -> crate::error::Result<Taken<'_, T>> {
-        if let Some(i) = self.kept.iter().position(|k| k.is_free(py)) {
-            self.misses = 0;
-            return Ok(Taken::Kept(&self.kept[i].value));
+        match self.free(py) {
+            Some(i) => Ok(Taken::Kept(self.kept(i))),
+            None => self.make(py, make),
         }
+    }
+
+    /// The index of a free kept set, if there is one (for [`Pool::kept`]).
+    pub(crate) fn free(&mut self, py: Python<'_>) -> Option<usize> {
+        let i = self.kept.iter().position(|k| k.is_free(py))?;
+        self.misses = 0;
+        Some(i)
+    }
+
+    /// Kept set `i`.
+    pub(crate) fn kept(&self, i: usize) -> &T {
+        &self.kept[i].value
+    }
+
+    /// A new set made by `make` when none is free: kept in place of the oldest, unless the
+    /// last steps found none free either (see [`MISSES_BEFORE_FRESH`]).
+    pub(crate) fn make(
+        &mut self,
+        py: Python<'_>,
+        make: impl FnOnce() -> crate::error::Result<T>,
+    ) -> crate::error::Result<Taken<'_, T>> {
         self.misses = self.misses.saturating_add(1);
         let value = make()?;
         if self.misses > MISSES_BEFORE_FRESH && self.misses % RETRY_EVERY != 0 {
