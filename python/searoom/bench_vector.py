@@ -141,7 +141,7 @@ def native_rates(
                 out = step(k)
                 if hold > 0:
                     held.append(out)
-                del out
+                del out  # else the local would hold the last result through the next step
                 k += 1
                 elapsed = clock() - start
                 if elapsed >= budget and k >= 3:

@@ -13,8 +13,8 @@ use searoom_sim::{Batch, CountColumn, FlagColumn, FloatColumn, OutcomeColumns, R
 use crate::error::Result;
 use crate::kept::{Keepable, Taken};
 
-/// The arrays of a step tuple, kept by a batch's [`Pool`](crate::kept::Pool): observations `(N, obs_len)`,
-/// rewards, terminated, truncated.
+/// The arrays of a step tuple, kept by a batch's [`Pool`](crate::kept::Pool): observations
+/// `(N, obs_len)`, rewards, terminated, truncated.
 pub(crate) struct StepSet {
     obs: Py<PyArray2<f32>>,
     rewards: Py<PyArray1<f64>>,
@@ -254,12 +254,17 @@ impl GymInfoSet {
         }
         let mut nested = Vec::new();
         let (names, masks) = term_keys(py);
-        for (key, column) in [
+        for (key, mask_key, column) in [
             (
                 intern!(py, "reward_terms"),
+                intern!(py, "_reward_terms"),
                 FloatColumn::Term as fn(usize) -> FloatColumn,
             ),
-            (intern!(py, "reward_terms_raw"), FloatColumn::RawTerm),
+            (
+                intern!(py, "reward_terms_raw"),
+                intern!(py, "_reward_terms_raw"),
+                FloatColumn::RawTerm,
+            ),
         ] {
             let sub = PyDict::new(py);
             for (k, (name, mask_name)) in names.iter().zip(masks).enumerate() {
@@ -267,7 +272,7 @@ impl GymInfoSet {
                 sub.set_item(mask_name.bind(py), m)?;
             }
             d.set_item(key, &sub)?;
-            d.set_item(format!("_{key}"), m)?;
+            d.set_item(mask_key, m)?;
             nested.push((key.clone().unbind(), sub));
         }
         put!(d, "cost", f(FloatColumn::Cost)?);
