@@ -101,8 +101,9 @@ impl Vcs {
         })
     }
 
-    /// A disc `(centre, radius)` containing every admissible velocity.
-    pub(crate) fn bounding_disc(&self) -> (Vec2, f64) {
+    /// A disc `(centre, radius)` containing every admissible velocity (the selection's test of
+    /// which obstacles can matter; see [`crate::VelocityObstacle::may_reach`]).
+    pub fn bounding_disc(&self) -> (Vec2, f64) {
         self.bound
     }
 
