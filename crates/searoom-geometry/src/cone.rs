@@ -495,42 +495,6 @@ pub struct Hivo {
     side: f64,
 }
 
-/// [`VelocityObstacle::may_reach`] for one cone (apex, scale), inputs valid. The bound on the
-/// distance from `center` to the forbidden set is the larger of two:
-/// - the untruncated cone's: with `w = center - apex`, `phi` the angle of `w` off `p` and
-///   `theta = asin(r / |p|)` the half-angle, `|w| sin(phi - theta)` (exact when
-///   `theta < phi < theta + pi/2`, below the distance to the apex beyond), which is
-///   `(|det(p, w)| sqrt(|p|^2 - r^2) - (p . w) r) / |p|^2`; overlapping discs have the
-///   half-plane `(u - apex) . p > 0` instead, which contains every narrower cone;
-/// - the horizon's: a forbidden `u` has `|u - apex| >= (|p| - r) / (scale horizon)`.
-fn cone_may_reach(
-    apex: Vec2,
-    scale: f64,
-    p: Vec2,
-    r: f64,
-    horizon: f64,
-    center: Vec2,
-    radius: f64,
-) -> bool {
-    let d2 = p.norm_squared();
-    if d2 == 0.0 || r == 0.0 || horizon == 0.0 {
-        return false; // the cone's `Empty` shape, or a zero horizon: nothing is forbidden
-    }
-    let w = center - apex;
-    let margin = radius + 1e-6 * (1.0 + radius + center.norm() + apex.norm());
-    // Twice the constructor's touching tolerance: a nearly touching pair takes the
-    // half-plane, which is the weaker bound.
-    if d2 <= r * r * (1.0 + 2.0 * TOUCH_TOL) {
-        return -w.dot(&p) / d2.sqrt() <= margin;
-    }
-    let to_cone = (det(p, w).abs() * (d2 - r * r).sqrt() - p.dot(&w) * r) / d2;
-    if to_cone > margin {
-        return false;
-    }
-    let near = (d2.sqrt() - r) / (scale * horizon);
-    near - w.norm() <= margin
-}
-
 /// The checks every constructor makes, in the order they report.
 fn check_inputs(p: Vec2, v_r: Vec2, v_o: Vec2, r: f64, horizon: f64) -> Result<()> {
     // One test for the common case (a shield builds a cone per contact per step): a finite
@@ -706,14 +670,22 @@ impl VelocityObstacle {
 
     /// Whether the obstacle [`VelocityObstacle::new`] builds from the same inputs may forbid a
     /// velocity within `radius` of `center`, or bring a piece of its boundary near it. `false`
-    /// only when it provably does neither, by a margin of `1e-6 (1 + radius + |center| +
-    /// |apex|)`: the selection drops such an obstacle anyway (it cannot reach a disc bounding
-    /// the VCS), so a shield need not build it. This is the common case: a distant ship's cone
-    /// is narrow, and the horizon puts its forbidden velocities far from its apex. Invalid
-    /// inputs give `true`, which leaves their report to the constructor.
+    /// only when it provably does neither, by a margin of `1e-6 (1 + radius + |center|_1 +
+    /// |v_r|_1 + |v_o|_1)`: the selection drops such an obstacle anyway (it cannot reach a disc
+    /// bounding the VCS), so a shield need not build it. This is the common case: a distant
+    /// ship's cone is narrow, and the horizon puts its forbidden velocities far from its apex.
+    /// Invalid inputs give `true`, which leaves their report to the constructor.
     ///
     /// A HIVO may reach the disc when either of its cones may (each is tested whole, both
     /// sides of the line of sight).
+    ///
+    /// The bound on the distance from `center` to a cone's forbidden set is the larger of two:
+    /// - the untruncated cone's: with `w = center - apex`, `phi` the angle of `w` off `p` and
+    ///   `theta = asin(r / |p|)` the half-angle, `|w| sin(phi - theta)` (exact when
+    ///   `theta < phi < theta + pi/2`, below the distance to the apex beyond), which is
+    ///   `(|det(p, w)| sqrt(|p|^2 - r^2) - (p . w) r) / |p|^2`; overlapping discs have the
+    ///   half-plane `(u - apex) . p > 0` instead, which contains every narrower cone;
+    /// - the horizon's: a forbidden `u` has `|u - apex| >= (|p| - r) / (scale horizon)`.
     #[allow(clippy::too_many_arguments)]
     pub fn may_reach(
         kind: ConeKind,
@@ -725,20 +697,41 @@ impl VelocityObstacle {
         center: Vec2,
         radius: f64,
     ) -> bool {
-        if check_inputs(p, v_r, v_o, r, horizon).is_err()
-            || !(center.x + center.y + radius).is_finite()
-            || radius < 0.0
-        {
+        // One finite sum for every input but the horizon (which may be infinite); a NaN
+        // anywhere below also ends in `true`, since every exclusion is a `>` test.
+        let sum = p.x + p.y + v_r.x + v_r.y + v_o.x + v_o.y + r + center.x + center.y + radius;
+        if !(sum.is_finite() && r >= 0.0 && radius >= 0.0 && horizon >= 0.0) {
             return true;
         }
+        let d2 = p.norm_squared();
+        if d2 == 0.0 || r == 0.0 || horizon == 0.0 {
+            return false; // the cone's `Empty` shape, or a zero horizon: nothing is forbidden
+        }
+        let l1 = |u: Vec2| u.x.abs() + u.y.abs();
+        // Covers both apexes: `|(v_r + v_o) / 2|_1 <= |v_r|_1 + |v_o|_1`.
+        let slack = radius + 1e-6 * (1.0 + radius + l1(center) + l1(v_r) + l1(v_o));
+        let dist = d2.sqrt();
+        // Twice the constructor's touching tolerance: a nearly touching pair takes the
+        // half-plane, which is the weaker bound.
+        let overlap = d2 <= r * r * (1.0 + 2.0 * TOUCH_TOL);
+        let tangent = if overlap { 0.0 } else { (d2 - r * r).sqrt() };
+        let excluded = |apex: Vec2, scale: f64| {
+            let w = center - apex;
+            if overlap {
+                return -w.dot(&p) > slack * dist;
+            }
+            if det(p, w).abs() * tangent - p.dot(&w) * r > slack * d2 {
+                return true;
+            }
+            // `|w| < near - slack`, without the square root.
+            let m = (dist - r) / (scale * horizon) - slack;
+            m > 0.0 && m * m > w.norm_squared()
+        };
         let ivo_apex = || 0.5 * (v_r + v_o);
         match kind {
-            ConeKind::Vo => cone_may_reach(v_o, 1.0, p, r, horizon, center, radius),
-            ConeKind::Ivo => cone_may_reach(ivo_apex(), 2.0, p, r, horizon, center, radius),
-            ConeKind::Hivo => {
-                cone_may_reach(v_o, 1.0, p, r, horizon, center, radius)
-                    || cone_may_reach(ivo_apex(), 2.0, p, r, horizon, center, radius)
-            }
+            ConeKind::Vo => !excluded(v_o, 1.0),
+            ConeKind::Ivo => !excluded(ivo_apex(), 2.0),
+            ConeKind::Hivo => !(excluded(v_o, 1.0) && excluded(ivo_apex(), 2.0)),
         }
     }
 

@@ -15,6 +15,10 @@
 //!    (untimed: the report's times come from the hulls): safety first, then the rules, then
 //!    the stand-on hold.
 //!
+//! A cone that cannot reach the VCS ([`VelocityObstacle::may_reach`]) forbids nothing the
+//! selection could pick, so it is not built; only an infeasible step, whose fallback ranks
+//! velocities by their TTC against every cone, builds them all and selects again.
+//!
 //! Frame: everything is over ground. The VCS passed in is shifted by the drift (current plus
 //! leeway, see [`crate::reach::vcs`]), own and contact velocities are over ground, and so is the
 //! executed velocity; turn it into an autopilot command with
@@ -243,10 +247,19 @@ pub struct ShieldReport {
     pub min_ttc_before: f64,
     /// The same for the executed velocity (s).
     pub min_ttc_after: f64,
-    /// Number of cones built.
+    /// Number of cones: one per contact in range and per static disc (those that cannot reach
+    /// the VCS count too, though the shield does not build them).
     pub cones: usize,
     /// Number of COLREG passing-side constraints applied.
     pub rules: usize,
+}
+
+/// What [`Shield::build`] saw: the cones of one step, built or not, and whether own ship
+/// stands on for any contact.
+#[derive(Debug, Clone, Copy)]
+struct InRange {
+    cones: usize,
+    standing_on: bool,
 }
 
 /// The shield with its preallocated buffers.
@@ -380,7 +393,8 @@ impl Shield {
             + self.scratch.capacity()
     }
 
-    /// The cones of the last step (empty with the shield off).
+    /// The cones the last step built (empty with the shield off): every cone that can reach
+    /// the VCS, and after an infeasible step every cone.
     pub fn cones(&self) -> &[VelocityObstacle] {
         &self.obstacles
     }
@@ -452,50 +466,12 @@ impl Shield {
 
         let cfg = self.config;
         let v_r = own.velocity_over_ground;
-        let range_sq = cfg.range.map_or(f64::INFINITY, |r| r * r);
-        for (i, c) in contacts.iter().enumerate() {
-            let p = c.position - own.position;
-            if p.norm_squared() > range_sq {
-                continue;
-            }
-            let rel = v_r - c.velocity;
-            let r = self.inflated_radius(own.radius + c.radius, p, rel, cfg.obstacle_accel_max)?;
-            VelocityObstacle::push_new(
-                &mut self.obstacles,
-                kind,
-                p,
-                v_r,
-                c.velocity,
-                r,
-                cfg.horizon,
-            )?;
-            let role = roles.get(i).copied().flatten().unwrap_or_default();
-            if !cfg.colreg {
-                continue;
-            }
-            if role.is_give_way() {
-                self.rules.push(Wedge::colreg(p, c.velocity)?);
-            } else if role.is_stand_on() && cpa_unchecked(p, rel).tcpa > cfg.rule17.tcpa {
-                self.stand_on.push(self.obstacles.len() - 1);
-            }
-        }
-        for s in statics {
-            let p = s.center - own.position;
-            let r = self.inflated_radius(own.radius + s.radius, p, v_r, 0.0)?;
-            VelocityObstacle::push_new(
-                &mut self.obstacles,
-                ConeKind::Vo,
-                p,
-                v_r,
-                Vec2::zeros(),
-                r,
-                cfg.horizon,
-            )?;
-        }
+        let in_range = self.build(kind, own, contacts, statics, roles, Some(vcs))?;
+        let standing_on = in_range.standing_on;
 
         let mut stand_on_held = false;
         let mut out: Option<SafeVelocity> = None;
-        let hold = if self.stand_on.is_empty() {
+        let hold = if !standing_on {
             self.hold_reference = None;
             None
         } else {
@@ -524,7 +500,7 @@ impl Shield {
             // Released (Rule 17(b)) or no longer standing on: a later hold starts afresh.
             self.hold_reference = None;
         }
-        let out = match out {
+        let mut out = match out {
             Some(o) => o,
             None => safe_velocity_with_rules_untimed(
                 commanded,
@@ -534,6 +510,18 @@ impl Shield {
                 &mut self.scratch,
             )?,
         };
+        if out.infeasible && self.obstacles.len() < in_range.cones {
+            // The fallback ranks velocities by their TTC against every cone, beyond its
+            // horizon too: it needs the cones left out.
+            self.build(kind, own, contacts, statics, roles, None)?;
+            out = safe_velocity_with_rules_untimed(
+                commanded,
+                vcs,
+                &self.obstacles,
+                &self.rules,
+                &mut self.scratch,
+            )?;
+        }
         let executed = out.velocity;
         Ok(ShieldReport {
             intervened: out.intervened,
@@ -549,9 +537,91 @@ impl Shield {
             } else {
                 self.hull_min_ttc(executed, own, contacts, statics)
             },
-            cones: self.obstacles.len(),
+            cones: in_range.cones,
             rules: self.rules.len(),
         })
+    }
+
+    /// Builds the cones (and the rules and stand-on indices) of one step. With `reach`, a cone
+    /// that cannot reach the VCS's bounding disc is counted but not built
+    /// ([`VelocityObstacle::may_reach`]): the selection would drop it, and most cones are such
+    /// (far contacts, whose cones are narrow and whose horizon keeps the forbidden speeds
+    /// high), while building one is most of the shield's cost per contact.
+    fn build(
+        &mut self,
+        kind: ConeKind,
+        own: &OwnKinematics,
+        contacts: &[ContactDisc],
+        statics: &[StaticDisc],
+        roles: &[Option<Encounter>],
+        reach: Option<&Vcs>,
+    ) -> Result<InRange> {
+        self.obstacles.clear();
+        self.stand_on.clear();
+        self.rules.clear();
+        let cfg = self.config;
+        let v_r = own.velocity_over_ground;
+        let range_sq = cfg.range.map_or(f64::INFINITY, |r| r * r);
+        let (bc, br) = reach.map_or((Vec2::zeros(), 0.0), Vcs::bounding_disc);
+        let may_reach = |kind, p, v_o, r| {
+            reach.is_none()
+                || VelocityObstacle::may_reach(kind, p, v_r, v_o, r, cfg.horizon, bc, br)
+        };
+        let mut in_range = InRange {
+            cones: 0,
+            standing_on: false,
+        };
+        for (i, c) in contacts.iter().enumerate() {
+            let p = c.position - own.position;
+            if p.norm_squared() > range_sq {
+                continue;
+            }
+            in_range.cones += 1;
+            let rel = v_r - c.velocity;
+            let r = self.inflated_radius(own.radius + c.radius, p, rel, cfg.obstacle_accel_max)?;
+            let built = may_reach(kind, p, c.velocity, r);
+            if built {
+                VelocityObstacle::push_new(
+                    &mut self.obstacles,
+                    kind,
+                    p,
+                    v_r,
+                    c.velocity,
+                    r,
+                    cfg.horizon,
+                )?;
+            }
+            let role = roles.get(i).copied().flatten().unwrap_or_default();
+            if !cfg.colreg {
+                continue;
+            }
+            if role.is_give_way() {
+                self.rules.push(Wedge::colreg(p, c.velocity)?);
+            } else if role.is_stand_on() && cpa_unchecked(p, rel).tcpa > cfg.rule17.tcpa {
+                // A cone left out stays out at the hold's shorter horizon.
+                in_range.standing_on = true;
+                if built {
+                    self.stand_on.push(self.obstacles.len() - 1);
+                }
+            }
+        }
+        for s in statics {
+            let p = s.center - own.position;
+            in_range.cones += 1;
+            let r = self.inflated_radius(own.radius + s.radius, p, v_r, 0.0)?;
+            if may_reach(ConeKind::Vo, p, Vec2::zeros(), r) {
+                VelocityObstacle::push_new(
+                    &mut self.obstacles,
+                    ConeKind::Vo,
+                    p,
+                    v_r,
+                    Vec2::zeros(),
+                    r,
+                    cfg.horizon,
+                )?;
+            }
+        }
+        Ok(in_range)
     }
 
     /// The VCS restricted to the hold's reference velocity give or take the Rule 17 tolerances,

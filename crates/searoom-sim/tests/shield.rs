@@ -6,7 +6,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
-use searoom_sim::geometry::{Vcs, VelocityObstacle};
+use searoom_sim::geometry::{ConeKind, Vcs, VelocityObstacle};
 use searoom_sim::shield::{
     ContactDisc, Inflation, OwnKinematics, Shield, ShieldConfig, ShieldMode, StaticDisc,
 };
@@ -263,6 +263,106 @@ fn an_unsafe_command_is_corrected_outside_every_cone_and_inside_the_vcs() {
     assert!(
         corrected > 300,
         "too few corrections exercised: {corrected}"
+    );
+}
+
+/// The shield builds only the cones that can reach the VCS, and every cone after an
+/// infeasible step; its pick is the selection's over every cone, built by hand here.
+#[test]
+fn the_shield_selects_as_if_it_built_every_cone() {
+    let (own, vcs) = own_usv();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    let mut scratch = searoom_sim::geometry::SelectionScratch::new();
+    let (mut left_out, mut total, mut infeasible_left_out) = (0, 0, 0);
+    for _ in 0..400 {
+        let (mut contacts, statics) = random_scene(&mut rng);
+        // Far traffic, most of whose cones cannot reach the VCS.
+        for _ in 0..rng.random_range(0..6) {
+            let bearing = rng.random_range(-PI..PI);
+            let course = rng.random_range(-PI..PI);
+            contacts.push(contact(
+                bearing.cos() * rng.random_range(200.0..2500.0),
+                bearing.sin() * rng.random_range(200.0..2500.0),
+                course.cos() * rng.random_range(0.0..8.0),
+                course.sin() * rng.random_range(0.0..8.0),
+                rng.random_range(2.0..30.0),
+            ));
+        }
+        let command = v(rng.random_range(-4.0..4.0), rng.random_range(-1.0..5.0));
+        for mode in [ShieldMode::Vo, ShieldMode::Ivo, ShieldMode::Hivo] {
+            let inflation =
+                [Inflation::None, Inflation::DSafe, Inflation::Adaptive][rng.random_range(0..3)];
+            let cfg = config(mode, inflation, false);
+            let mut shield = Shield::new(cfg).unwrap();
+            let r = shield
+                .filter(command, &own, &vcs, &contacts, &statics, &[])
+                .unwrap();
+            let range = cfg.range.unwrap_or(f64::INFINITY);
+            let kind = mode.cone_kind().unwrap();
+            let v_r = own.velocity_over_ground;
+            // (kind, p, v_o, inflated radius) per cone, contacts in range then statics.
+            let mut inputs = Vec::new();
+            for c in contacts.iter().filter(|c| c.position.norm() <= range) {
+                let p = c.position - own.position;
+                let radius = shield
+                    .inflated_radius(
+                        own.radius + c.radius,
+                        p,
+                        v_r - c.velocity,
+                        cfg.obstacle_accel_max,
+                    )
+                    .unwrap();
+                inputs.push((kind, p, c.velocity, radius));
+            }
+            for s in &statics {
+                let p = s.center - own.position;
+                let radius = shield
+                    .inflated_radius(own.radius + s.radius, p, v_r, 0.0)
+                    .unwrap();
+                inputs.push((ConeKind::Vo, p, Vec2::zeros(), radius));
+            }
+            let every: Vec<VelocityObstacle> = inputs
+                .iter()
+                .map(|&(k, p, v_o, radius)| {
+                    VelocityObstacle::new(k, p, v_r, v_o, radius, cfg.horizon).unwrap()
+                })
+                .collect();
+            let (bc, br) = vcs.bounding_disc();
+            let unreachable = inputs
+                .iter()
+                .filter(|&&(k, p, v_o, radius)| {
+                    !VelocityObstacle::may_reach(k, p, v_r, v_o, radius, cfg.horizon, bc, br)
+                })
+                .count();
+            let reference = searoom_sim::geometry::safe_velocity_with_rules_untimed(
+                command,
+                &vcs,
+                &every,
+                &[],
+                &mut scratch,
+            )
+            .unwrap();
+            assert_eq!(r.cones, every.len());
+            assert_eq!(r.infeasible, reference.infeasible, "{r:?} {reference:?}");
+            assert!(
+                (r.executed - reference.velocity).norm() <= 1e-9,
+                "{r:?} {reference:?}"
+            );
+            total += every.len();
+            if r.infeasible {
+                // The fallback saw every cone.
+                assert_eq!(shield.cones().len(), every.len());
+                infeasible_left_out += usize::from(unreachable > 0);
+            } else {
+                assert_eq!(shield.cones().len(), every.len() - unreachable);
+                left_out += unreachable;
+            }
+        }
+    }
+    assert!(left_out * 4 > total, "{left_out} of {total} cones left out");
+    assert!(
+        infeasible_left_out > 0,
+        "no infeasible step left a cone out at first"
     );
 }
 
