@@ -387,7 +387,8 @@ fn probe(
 }
 
 /// Nearest feasible velocity by exact candidate enumeration, or `None` when nothing is feasible.
-/// Leaves the feet of the command on every boundary piece in `scratch.feet`.
+/// Leaves the feet of the command on every boundary piece in `scratch.feet` when it returns
+/// `None` (what the infeasible fallback starts from).
 fn search(
     command: Vec2,
     vcs: &Vcs,
@@ -423,6 +424,12 @@ fn search(
         if w.distance(bc) <= reach {
             active_rules.push(i as u32);
         }
+    }
+    if active.is_empty() && active_rules.is_empty() {
+        // Nothing can forbid an admissible velocity, so the nearest is the projection on the
+        // VCS: the feet the enumeration would find first. Nearly half the calls are such (a
+        // stand-on hold's narrow set, which the command is outside of).
+        return Some(vcs.project(command));
     }
     // The obstacle that rejected the last candidate is tried first: neighbouring candidates
     // tend to fall in the same cone.

@@ -498,37 +498,63 @@ proptest! {
 
 // ------------------------------------------------------------------ (3), (4) admissible, minimal
 
+/// The pick is admissible and safe, and no safe admissible velocity is nearer the command (on
+/// the reference's grid, and densely in the disc of radius `correction` about the command); or
+/// it is reported infeasible and the grid has no safe velocity.
+fn admissible_and_nearest(s: &Scene) -> Result<(), TestCaseError> {
+    let out = select(s, s.command);
+    let sc = scale(s);
+    prop_assert!(out.velocity.x.is_finite() && out.velocity.y.is_finite());
+    prop_assert!(
+        ref_admissible(s, out.velocity, 1e-7 * sc),
+        "not admissible: {out:?}"
+    );
+    prop_assert!((out.correction - (out.velocity - s.command).norm()).abs() < 1e-12);
+    let grid = ref_grid(s, 200);
+    let any_safe = grid.iter().any(|&u| ref_safe(s, u, 1e-6 * sc));
+    if out.infeasible {
+        prop_assert!(
+            !any_safe,
+            "infeasible reported but the grid has a safe velocity"
+        );
+        return Ok(());
+    }
+    prop_assert!(out_safe(s, out.velocity, 1e-7), "output not safe: {out:?}");
+    // No safe admissible velocity nearer the command: on the grid, and densely in the disc
+    // of radius `correction` about the command.
+    let tol = 1e-6 * sc;
+    for &u in &grid {
+        if ref_safe(s, u, 0.0) {
+            let d = (u - s.command).norm();
+            prop_assert!(d >= out.correction - tol, "grid {u:?} at {d} beats {out:?}");
+        }
+    }
+    if out.correction > tol {
+        for u in disc_points(s.command, out.correction - tol, 20_000) {
+            prop_assert!(
+                !ref_safe(s, u, 0.0),
+                "{u:?} is safe and nearer than {out:?}"
+            );
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(cfg(400))]
 
     #[test]
     fn p3_p4_admissible_and_nearest(s in scene_strategy()) {
-        let out = select(&s, s.command);
-        let sc = scale(&s);
-        prop_assert!(out.velocity.x.is_finite() && out.velocity.y.is_finite());
-        prop_assert!(ref_admissible(&s, out.velocity, 1e-7 * sc), "not admissible: {out:?}");
-        prop_assert!((out.correction - (out.velocity - s.command).norm()).abs() < 1e-12);
-        let grid = ref_grid(&s, 200);
-        let any_safe = grid.iter().any(|&u| ref_safe(&s, u, 1e-6 * sc));
-        if out.infeasible {
-            prop_assert!(!any_safe, "infeasible reported but the grid has a safe velocity");
-            return Ok(());
-        }
-        prop_assert!(out_safe(&s, out.velocity, 1e-7), "output not safe: {out:?}");
-        // No safe admissible velocity nearer the command: on the grid, and densely in the disc
-        // of radius `correction` about the command.
-        let tol = 1e-6 * sc;
-        for &u in &grid {
-            if ref_safe(&s, u, 0.0) {
-                let d = (u - s.command).norm();
-                prop_assert!(d >= out.correction - tol, "grid {u:?} at {d} beats {out:?}");
-            }
-        }
-        if out.correction > tol {
-            for u in disc_points(s.command, out.correction - tol, 20_000) {
-                prop_assert!(!ref_safe(&s, u, 0.0), "{u:?} is safe and nearer than {out:?}");
-            }
-        }
+        admissible_and_nearest(&s)?;
+    }
+
+    /// Without cones the pick is the admissible velocity nearest the command (the selection's
+    /// shortcut when nothing can forbid a velocity of the VCS).
+    #[test]
+    fn p3_p4_without_cones_the_nearest_admissible(mut s in scene_strategy()) {
+        s.obs.clear();
+        admissible_and_nearest(&s)?;
+        prop_assert!(!select(&s, s.command).infeasible);
     }
 
     #[test]
