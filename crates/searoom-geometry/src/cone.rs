@@ -711,27 +711,39 @@ impl VelocityObstacle {
         // Covers both apexes: `|(v_r + v_o) / 2|_1 <= |v_r|_1 + |v_o|_1`.
         let slack = radius + 1e-6 * (1.0 + radius + l1(center) + l1(v_r) + l1(v_o));
         let dist = d2.sqrt();
+        let ivo_apex = 0.5 * (v_r + v_o);
         // Twice the constructor's touching tolerance: a nearly touching pair takes the
         // half-plane, which is the weaker bound.
-        let overlap = d2 <= r * r * (1.0 + 2.0 * TOUCH_TOL);
-        let tangent = if overlap { 0.0 } else { (d2 - r * r).sqrt() };
-        let excluded = |apex: Vec2, scale: f64| {
-            let w = center - apex;
-            if overlap {
-                return -w.dot(&p) > slack * dist;
-            }
-            if det(p, w).abs() * tangent - p.dot(&w) * r > slack * d2 {
-                return true;
-            }
-            // `|w| < near - slack`, without the square root.
+        if d2 <= r * r * (1.0 + 2.0 * TOUCH_TOL) {
+            let behind = |apex: Vec2| -(center - apex).dot(&p) > slack * dist;
+            return match kind {
+                ConeKind::Vo => !behind(v_o),
+                ConeKind::Ivo => !behind(ivo_apex),
+                ConeKind::Hivo => !(behind(v_o) && behind(ivo_apex)),
+            };
+        }
+        // `|center - apex| < near - slack`, without a square root. The cheaper bound goes
+        // first: it alone rules out about half the cones a shield sees.
+        let beyond_horizon = |apex: Vec2, scale: f64| {
             let m = (dist - r) / (scale * horizon) - slack;
-            m > 0.0 && m * m > w.norm_squared()
+            m > 0.0 && m * m > (center - apex).norm_squared()
         };
-        let ivo_apex = || 0.5 * (v_r + v_o);
+        let outside_cone = |apex: Vec2, tangent: f64| {
+            let w = center - apex;
+            det(p, w).abs() * tangent - p.dot(&w) * r > slack * d2
+        };
+        let tangent = || (d2 - r * r).sqrt();
         match kind {
-            ConeKind::Vo => !excluded(v_o, 1.0),
-            ConeKind::Ivo => !excluded(ivo_apex(), 2.0),
-            ConeKind::Hivo => !(excluded(v_o, 1.0) && excluded(ivo_apex(), 2.0)),
+            ConeKind::Vo => !(beyond_horizon(v_o, 1.0) || outside_cone(v_o, tangent())),
+            ConeKind::Ivo => !(beyond_horizon(ivo_apex, 2.0) || outside_cone(ivo_apex, tangent())),
+            ConeKind::Hivo => {
+                let (vo_far, ivo_far) = (beyond_horizon(v_o, 1.0), beyond_horizon(ivo_apex, 2.0));
+                if vo_far && ivo_far {
+                    return false;
+                }
+                let t = tangent();
+                !((vo_far || outside_cone(v_o, t)) && (ivo_far || outside_cone(ivo_apex, t)))
+            }
         }
     }
 
