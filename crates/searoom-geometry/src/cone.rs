@@ -697,12 +697,29 @@ impl VelocityObstacle {
         center: Vec2,
         radius: f64,
     ) -> bool {
-        // One finite sum for every input but the horizon (which may be infinite); a NaN
-        // anywhere below also ends in `true`, since every exclusion is a `>` test.
+        // One finite sum for every input but the horizon (which may be infinite).
         let sum = p.x + p.y + v_r.x + v_r.y + v_o.x + v_o.y + r + center.x + center.y + radius;
         if !(sum.is_finite() && r >= 0.0 && radius >= 0.0 && horizon >= 0.0) {
             return true;
         }
+        Self::may_reach_unchecked(kind, p, v_r, v_o, r, horizon, center, radius)
+    }
+
+    /// [`VelocityObstacle::may_reach`] for inputs the caller has checked: finite, and `r`,
+    /// `horizon` and `radius` not negative (`horizon` may be infinite). For a caller that
+    /// validates its inputs once per step (a shield); the answer for other inputs means
+    /// nothing.
+    #[allow(clippy::too_many_arguments)]
+    pub fn may_reach_unchecked(
+        kind: ConeKind,
+        p: Vec2,
+        v_r: Vec2,
+        v_o: Vec2,
+        r: f64,
+        horizon: f64,
+        center: Vec2,
+        radius: f64,
+    ) -> bool {
         let d2 = p.norm_squared();
         if d2 == 0.0 || r == 0.0 || horizon == 0.0 {
             return false; // the cone's `Empty` shape, or a zero horizon: nothing is forbidden

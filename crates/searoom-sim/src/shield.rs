@@ -563,9 +563,12 @@ impl Shield {
         let v_r = own.velocity_over_ground;
         let range_sq = cfg.range.map_or(f64::INFINITY, |r| r * r);
         let (bc, br) = reach.map_or((Vec2::zeros(), 0.0), Vcs::bounding_disc);
-        let may_reach = |kind, p, v_o, r| {
+        // Unchecked: `filter` checked the contacts and own state, and the config its horizon;
+        // a radius that is not finite goes to the constructor, which reports it.
+        let may_reach = |kind, p, v_o, r: f64| {
             reach.is_none()
-                || VelocityObstacle::may_reach(kind, p, v_r, v_o, r, cfg.horizon, bc, br)
+                || !r.is_finite()
+                || VelocityObstacle::may_reach_unchecked(kind, p, v_r, v_o, r, cfg.horizon, bc, br)
         };
         let mut in_range = InRange {
             cones: 0,
