@@ -1101,6 +1101,23 @@ fn reaching(s: &Scene, c: Vec2, rad: f64) -> (Vec<VelocityObstacle>, usize) {
     (kept, dropped)
 }
 
+/// No point of the disc `(c, rad)` penetrates within the horizon under any cone of an obstacle
+/// that `may_reach` rules out for it (the reference's depth).
+fn forbids_nothing_where_ruled_out(s: &Scene, c: Vec2, rad: f64) -> Result<(), TestCaseError> {
+    for o in &s.obs {
+        if VelocityObstacle::may_reach(s.kind, o.p, s.v_r, o.v_o, o.r, s.tau, c, rad) {
+            continue;
+        }
+        for u in disc_points(c, rad, 300).chain([c + v(rad, 0.0), c - v(0.0, rad)]) {
+            for &k in halves(s.kind) {
+                let d = depth_kind(k, s, o, u);
+                prop_assert!(d < 0.0, "{k:?} forbids {u:?} (depth {d}) in {o:?}");
+            }
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(cfg(500))]
 
@@ -1113,17 +1130,31 @@ proptest! {
         off in (-1.0..1.0f64, -1.0..1.0f64),
         rad in 0.0..8.0f64,
     ) {
-        let c = s.center + v(off.0, off.1) * 8.0;
-        for o in &s.obs {
-            if VelocityObstacle::may_reach(s.kind, o.p, s.v_r, o.v_o, o.r, s.tau, c, rad) {
-                continue;
-            }
-            for u in disc_points(c, rad, 300).chain([c + v(rad, 0.0), c - v(0.0, rad)]) {
-                for &k in halves(s.kind) {
-                    let d = depth_kind(k, &s, o, u);
-                    prop_assert!(d < 0.0, "{k:?} forbids {u:?} (depth {d}) in {o:?}");
-                }
-            }
+        forbids_nothing_where_ruled_out(&s, s.center + v(off.0, off.1) * 8.0, rad)?;
+    }
+
+    /// The same on degenerate scenes: overlapping and touching discs, `p = 0`, `r = 0`, zero
+    /// relative velocity, zero and infinite horizons.
+    #[test]
+    fn may_reach_on_degenerate_scenes(
+        xs in prop::collection::vec(0.0..1.0f64, 64),
+        k in 0usize..3,
+        n in 1usize..=6,
+        off in (-1.0..1.0f64, -1.0..1.0f64),
+        rad in 0.0..8.0f64,
+    ) {
+        let s = degenerate_scene(&xs, kind_of(k), n);
+        forbids_nothing_where_ruled_out(&s, s.center + v(off.0, off.1) * 8.0, rad)?;
+        let vcs = crate_vcs(&s);
+        let (bc, br) = vcs.bounding_disc();
+        let (kept, _) = reaching(&s, bc, br);
+        let mut scratch = SelectionScratch::new();
+        let all = safe_velocity(s.command, &vcs, &crate_obstacles(&s), &mut scratch).unwrap();
+        let some = safe_velocity(s.command, &vcs, &kept, &mut scratch).unwrap();
+        prop_assert_eq!(all.infeasible, some.infeasible);
+        if !all.infeasible {
+            let tol = 1e-9 * scale(&s);
+            prop_assert!((all.velocity - some.velocity).norm() <= tol, "{all:?} {some:?}");
         }
     }
 
