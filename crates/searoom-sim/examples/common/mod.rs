@@ -1,6 +1,9 @@
 //! What the batch examples share: their arguments, a `multi_ship` batch with random actions,
 //! and the warm-up before timing.
 
+// Each example uses part of it.
+#![allow(dead_code)]
+
 use std::time::Instant;
 
 use rand::rngs::Xoshiro256PlusPlus;

@@ -1,0 +1,30 @@
+//! A digest of a batch's observations, every 500 steps: two builds that print the same lines
+//! stepped the same episodes bit for bit (for changes that must not move a result).
+//! `cargo run --release -p searoom-sim --example obs_digest -- [envs=64] [ships=8]
+//! [shield=hivo|off] [steps=3000]`; one thread, seeds `0..envs`, the examples' action pool.
+
+mod common;
+
+use common::{action_pool, arg, batch, shield_arg};
+
+fn main() {
+    let n: usize = arg(1, 64);
+    let ships: usize = arg(2, 8);
+    let mode = shield_arg(3);
+    let steps: usize = arg(4, 3000);
+    let (mut batch, mut obs) = batch(n, ships, mode, 1, 0, false);
+    let pool = action_pool(n, 7, false);
+    // FNV-1a over the observations' bits, in order.
+    let mut digest = 0xcbf2_9ce4_8422_2325u64;
+    for k in 0..steps {
+        batch.step(&pool[k % pool.len()], &mut obs).expect("step");
+        for x in &obs {
+            for byte in x.to_bits().to_le_bytes() {
+                digest = (digest ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        if (k + 1) % 500 == 0 || k + 1 == steps {
+            println!("step {} digest {digest:016x}", k + 1);
+        }
+    }
+}
