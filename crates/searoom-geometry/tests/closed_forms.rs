@@ -877,113 +877,42 @@ fn hivo_halves_are_the_vo_and_the_ivo() {
 
 #[test]
 fn may_reach_closed_forms() {
-    let reach = |kind, p, v_r, v_o, r, horizon, c, rad| {
-        VelocityObstacle::may_reach(kind, p, v_r, v_o, r, horizon, c, rad)
+    let own = v(3.0, 0.0);
+    // Own ship at `own`, a moored obstacle at `p`.
+    let reach = |kind, p, r, horizon, c, rad| {
+        VelocityObstacle::may_reach(kind, p, own, v(0.0, 0.0), r, horizon, c, rad)
     };
     let (vo, ivo, hivo) = (ConeKind::Vo, ConeKind::Ivo, ConeKind::Hivo);
-    let own = v(3.0, 0.0);
     // A moored ship 900 m dead ahead, r = 30: every VCS velocity points into the cone, but
     // within 120 s only relative speeds of 870 / 120 = 7.25 m/s or more reach it. The VCS
     // disc (centre (3, 0), radius 1) has speeds of 4 m/s at most.
     let ahead = v(900.0, 0.0);
-    assert!(!reach(vo, ahead, own, v(0.0, 0.0), 30.0, 120.0, own, 1.0));
-    assert!(reach(
-        vo,
-        ahead,
-        own,
-        v(0.0, 0.0),
-        30.0,
-        f64::INFINITY,
-        own,
-        1.0
-    ));
+    assert!(!reach(vo, ahead, 30.0, 120.0, own, 1.0));
+    assert!(reach(vo, ahead, 30.0, f64::INFINITY, own, 1.0));
     // Radius 4.3 reaches 7.3 m/s: just inside the bound.
-    assert!(reach(vo, ahead, own, v(0.0, 0.0), 30.0, 120.0, own, 4.3));
+    assert!(reach(vo, ahead, 30.0, 120.0, own, 4.3));
     // The IVO's speeds are halved: 3.625 m/s from its apex (1.5, 0), which the disc reaches
     // from radius 2.125.
-    assert!(reach(ivo, ahead, own, v(0.0, 0.0), 30.0, 120.0, own, 2.2));
-    assert!(!reach(ivo, ahead, own, v(0.0, 0.0), 30.0, 120.0, own, 2.0));
+    assert!(reach(ivo, ahead, 30.0, 120.0, own, 2.2));
+    assert!(!reach(ivo, ahead, 30.0, 120.0, own, 2.0));
     // Abeam at 900 m: the cone's half-angle is asin(30 / 900), so the disc centre (3, 0) is
     // 3 sin(90 deg - 1.91 deg) = 2.998 m/s from it.
     let abeam = v(0.0, 900.0);
-    assert!(!reach(
-        vo,
-        abeam,
-        own,
-        v(0.0, 0.0),
-        30.0,
-        f64::INFINITY,
-        own,
-        2.99
-    ));
-    assert!(reach(
-        vo,
-        abeam,
-        own,
-        v(0.0, 0.0),
-        30.0,
-        f64::INFINITY,
-        own,
-        3.0
-    ));
+    assert!(!reach(vo, abeam, 30.0, f64::INFINITY, own, 2.99));
+    assert!(reach(vo, abeam, 30.0, f64::INFINITY, own, 3.0));
     // The HIVO reaches when either half does.
-    assert!(reach(hivo, ahead, own, v(0.0, 0.0), 30.0, 120.0, own, 4.3));
-    assert!(!reach(hivo, ahead, own, v(0.0, 0.0), 30.0, 120.0, own, 2.0));
-    assert!(!reach(
-        hivo,
-        abeam,
-        own,
-        v(0.0, 0.0),
-        30.0,
-        f64::INFINITY,
-        own,
-        1.0
-    ));
+    assert!(reach(hivo, ahead, 30.0, 120.0, own, 4.3));
+    assert!(!reach(hivo, ahead, 30.0, 120.0, own, 2.0));
+    assert!(!reach(hivo, abeam, 30.0, f64::INFINITY, own, 1.0));
     // Overlapping discs: the closing half-plane (u . p > 0) is 5 m/s from the centre (-5, 0).
     let close = v(10.0, 0.0);
-    assert!(!reach(
-        vo,
-        close,
-        own,
-        v(0.0, 0.0),
-        20.0,
-        120.0,
-        v(-5.0, 0.0),
-        4.9
-    ));
-    assert!(reach(
-        vo,
-        close,
-        own,
-        v(0.0, 0.0),
-        20.0,
-        120.0,
-        v(-5.0, 0.0),
-        5.0
-    ));
-    assert!(reach(
-        vo,
-        close,
-        own,
-        v(0.0, 0.0),
-        20.0,
-        120.0,
-        v(0.5, 0.0),
-        0.1
-    ));
+    assert!(!reach(vo, close, 20.0, 120.0, v(-5.0, 0.0), 4.9));
+    assert!(reach(vo, close, 20.0, 120.0, v(-5.0, 0.0), 5.0));
+    assert!(reach(vo, close, 20.0, 120.0, v(0.5, 0.0), 0.1));
     // Nothing is forbidden by a point obstacle or at a zero horizon.
-    assert!(!reach(vo, ahead, own, v(0.0, 0.0), 0.0, 120.0, own, 100.0));
-    assert!(!reach(vo, ahead, own, v(0.0, 0.0), 30.0, 0.0, own, 100.0));
+    assert!(!reach(vo, ahead, 0.0, 120.0, own, 100.0));
+    assert!(!reach(vo, ahead, 30.0, 0.0, own, 100.0));
     // Invalid inputs are left to the constructor to report.
-    assert!(reach(
-        vo,
-        v(f64::NAN, 0.0),
-        own,
-        v(0.0, 0.0),
-        30.0,
-        120.0,
-        own,
-        1.0
-    ));
-    assert!(reach(vo, ahead, own, v(0.0, 0.0), -1.0, 120.0, own, 1.0));
+    assert!(reach(vo, v(f64::NAN, 0.0), 30.0, 120.0, own, 1.0));
+    assert!(reach(vo, ahead, -1.0, 120.0, own, 1.0));
 }

@@ -1101,6 +1101,27 @@ fn reaching(s: &Scene, c: Vec2, rad: f64) -> (Vec<VelocityObstacle>, usize) {
     (kept, dropped)
 }
 
+/// The selection over the cones that `may_reach` keeps for the VCS's bounding disc is the one
+/// over all: the same velocity (to the selection's tolerance) with the same flags.
+fn same_selection_without_unreachable_cones(s: &Scene) -> Result<(), TestCaseError> {
+    let vcs = crate_vcs(s);
+    let (bc, br) = vcs.bounding_disc();
+    let (kept, _) = reaching(s, bc, br);
+    let mut scratch = SelectionScratch::new();
+    let all = safe_velocity(s.command, &vcs, &crate_obstacles(s), &mut scratch).unwrap();
+    let some = safe_velocity(s.command, &vcs, &kept, &mut scratch).unwrap();
+    prop_assert_eq!(all.infeasible, some.infeasible);
+    if !all.infeasible {
+        let tol = 1e-9 * scale(s);
+        prop_assert!(
+            (all.velocity - some.velocity).norm() <= tol,
+            "{all:?} {some:?}"
+        );
+        prop_assert_eq!(all.intervened, some.intervened);
+    }
+    Ok(())
+}
+
 /// No point of the disc `(c, rad)` penetrates within the horizon under any cone of an obstacle
 /// that `may_reach` rules out for it (the reference's depth).
 fn forbids_nothing_where_ruled_out(s: &Scene, c: Vec2, rad: f64) -> Result<(), TestCaseError> {
@@ -1145,35 +1166,14 @@ proptest! {
     ) {
         let s = degenerate_scene(&xs, kind_of(k), n);
         forbids_nothing_where_ruled_out(&s, s.center + v(off.0, off.1) * 8.0, rad)?;
-        let vcs = crate_vcs(&s);
-        let (bc, br) = vcs.bounding_disc();
-        let (kept, _) = reaching(&s, bc, br);
-        let mut scratch = SelectionScratch::new();
-        let all = safe_velocity(s.command, &vcs, &crate_obstacles(&s), &mut scratch).unwrap();
-        let some = safe_velocity(s.command, &vcs, &kept, &mut scratch).unwrap();
-        prop_assert_eq!(all.infeasible, some.infeasible);
-        if !all.infeasible {
-            let tol = 1e-9 * scale(&s);
-            prop_assert!((all.velocity - some.velocity).norm() <= tol, "{all:?} {some:?}");
-        }
+        same_selection_without_unreachable_cones(&s)?;
     }
 
     /// Dropping the obstacles that cannot reach the VCS's bounding disc leaves the selection
     /// as it was: the same velocity (to the selection's tolerance) with the same flags.
     #[test]
     fn selection_without_unreachable_cones_is_the_same(s in scene_strategy()) {
-        let vcs = crate_vcs(&s);
-        let (bc, br) = vcs.bounding_disc();
-        let (kept, _) = reaching(&s, bc, br);
-        let mut scratch = SelectionScratch::new();
-        let all = safe_velocity(s.command, &vcs, &crate_obstacles(&s), &mut scratch).unwrap();
-        let some = safe_velocity(s.command, &vcs, &kept, &mut scratch).unwrap();
-        prop_assert_eq!(all.infeasible, some.infeasible);
-        if !all.infeasible {
-            let tol = 1e-9 * scale(&s);
-            prop_assert!((all.velocity - some.velocity).norm() <= tol, "{all:?} {some:?}");
-            prop_assert_eq!(all.intervened, some.intervened);
-        }
+        same_selection_without_unreachable_cones(&s)?;
     }
 }
 
