@@ -31,6 +31,14 @@ fn own_vcs() -> (Vec2, Vcs) {
 /// `n` ships in a harbour approach: one head-on and one crossing from starboard (both put the
 /// command inside their cones), the rest spread around at 300-3000 m (deterministic).
 fn traffic(n: usize, kind: ConeKind, v_r: Vec2) -> Vec<VelocityObstacle> {
+    traffic_states(n)
+        .into_iter()
+        .map(|(p, v_o)| VelocityObstacle::new(kind, p, v_r, v_o, 60.0, 600.0).unwrap())
+        .collect()
+}
+
+/// The relative positions and velocities of [`traffic`].
+fn traffic_states(n: usize) -> Vec<(Vec2, Vec2)> {
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         let (p, v_o) = match i {
@@ -46,7 +54,7 @@ fn traffic(n: usize, kind: ConeKind, v_r: Vec2) -> Vec<VelocityObstacle> {
                 )
             }
         };
-        out.push(VelocityObstacle::new(kind, p, v_r, v_o, 60.0, 600.0).unwrap());
+        out.push((p, v_o));
     }
     out
 }
@@ -133,5 +141,49 @@ fn selection_with_rules(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, membership, selection, selection_with_rules);
+/// What a shield pays per contact: building the cone, or only testing whether it can reach
+/// the VCS (`may_reach`, which lets it skip building most cones).
+fn culling(c: &mut Criterion) {
+    let (v_r, vcs) = own_vcs();
+    let (center, radius) = vcs.bounding_disc();
+    let states = traffic_states(32);
+    let mut cones = Vec::with_capacity(states.len());
+    c.bench_function("cones/hivo/32/build", |b| {
+        b.iter(|| {
+            cones.clear();
+            for &(p, v_o) in black_box(&states) {
+                VelocityObstacle::push_new(&mut cones, ConeKind::Hivo, p, v_r, v_o, 60.0, 600.0)
+                    .unwrap();
+            }
+            cones.len()
+        })
+    });
+    c.bench_function("cones/hivo/32/may_reach", |b| {
+        b.iter(|| {
+            black_box(&states)
+                .iter()
+                .filter(|&&(p, v_o)| {
+                    VelocityObstacle::may_reach(
+                        ConeKind::Hivo,
+                        p,
+                        v_r,
+                        v_o,
+                        60.0,
+                        600.0,
+                        center,
+                        radius,
+                    )
+                })
+                .count()
+        })
+    });
+}
+
+criterion_group!(
+    benches,
+    membership,
+    selection,
+    selection_with_rules,
+    culling
+);
 criterion_main!(benches);
