@@ -466,12 +466,18 @@ impl Shield {
 
         let cfg = self.config;
         let v_r = own.velocity_over_ground;
-        let in_range = self.build(kind, own, contacts, statics, roles, Some(vcs))?;
-        let standing_on = in_range.standing_on;
+        let in_range = self.build(
+            kind,
+            own,
+            contacts,
+            statics,
+            roles,
+            Some(vcs.bounding_disc()),
+        )?;
 
         let mut stand_on_held = false;
         let mut out: Option<SafeVelocity> = None;
-        let hold = if !standing_on {
+        let hold = if !in_range.standing_on {
             self.hold_reference = None;
             None
         } else {
@@ -542,8 +548,8 @@ impl Shield {
         })
     }
 
-    /// Builds the cones (and the rules and stand-on indices) of one step. With `reach`, a cone
-    /// that cannot reach the VCS's bounding disc is counted but not built
+    /// Builds the cones (and the rules and stand-on indices) of one step. With `reach` (the
+    /// VCS's bounding disc), a cone that cannot reach it is counted but not built
     /// ([`VelocityObstacle::may_reach`]): the selection would drop it, and most cones are such
     /// (far contacts, whose cones are narrow and whose horizon keeps the forbidden speeds
     /// high), while building one is most of the shield's cost per contact.
@@ -554,7 +560,7 @@ impl Shield {
         contacts: &[ContactDisc],
         statics: &[StaticDisc],
         roles: &[Option<Encounter>],
-        reach: Option<&Vcs>,
+        reach: Option<(Vec2, f64)>,
     ) -> Result<InRange> {
         self.obstacles.clear();
         self.stand_on.clear();
@@ -562,13 +568,23 @@ impl Shield {
         let cfg = self.config;
         let v_r = own.velocity_over_ground;
         let range_sq = cfg.range.map_or(f64::INFINITY, |r| r * r);
-        let (bc, br) = reach.map_or((Vec2::zeros(), 0.0), Vcs::bounding_disc);
         // Unchecked: `filter` checked the contacts and own state, and the config its horizon;
         // a radius that is not finite goes to the constructor, which reports it.
-        let may_reach = |kind, p, v_o, r: f64| {
-            reach.is_none()
-                || !r.is_finite()
-                || VelocityObstacle::may_reach_unchecked(kind, p, v_r, v_o, r, cfg.horizon, bc, br)
+        let may_reach = |kind, p, v_o, r: f64| match reach {
+            None => true,
+            Some((c, rad)) => {
+                !r.is_finite()
+                    || VelocityObstacle::may_reach_unchecked(
+                        kind,
+                        p,
+                        v_r,
+                        v_o,
+                        r,
+                        cfg.horizon,
+                        c,
+                        rad,
+                    )
+            }
         };
         let mut in_range = InRange {
             cones: 0,
