@@ -1,5 +1,6 @@
-//! A digest of a batch's observations, every 500 steps: two builds that print the same lines
-//! stepped the same episodes bit for bit (for changes that must not move a result).
+//! A digest of a batch's observations, rewards, costs and flags, every 500 steps: two builds
+//! that print the same lines stepped the same episodes bit for bit (for changes that must not
+//! move a result).
 //! `cargo run --release -p searoom-sim --example obs_digest -- [envs=64] [ships=8]
 //! [shield=hivo|off] [steps=3000]`; one thread, seeds `0..envs`, the examples' action pool.
 
@@ -14,15 +15,25 @@ fn main() {
     let steps: usize = arg(4, 3000);
     let (mut batch, mut obs) = batch(n, ships, mode, 1, 0, false);
     let pool = action_pool(n, 7, false);
-    // FNV-1a over the observations' bits, in order.
+    // FNV-1a over the observations' bits, then each outcome's, in order.
     let mut digest = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |bytes: &[u8]| {
+        for &byte in bytes {
+            digest = (digest ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+        }
+        digest
+    };
     for k in 0..steps {
         batch.step(&pool[k % pool.len()], &mut obs).expect("step");
         for x in &obs {
-            for byte in x.to_bits().to_le_bytes() {
-                digest = (digest ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
-            }
+            eat(&x.to_bits().to_le_bytes());
         }
+        for o in batch.outcomes().iter().flatten() {
+            eat(&o.reward.to_bits().to_le_bytes());
+            eat(&o.cost.to_bits().to_le_bytes());
+            eat(&[u8::from(o.terminated), u8::from(o.truncated)]);
+        }
+        let digest = eat(&[]);
         if (k + 1) % 500 == 0 || k + 1 == steps {
             println!("step {} digest {digest:016x}", k + 1);
         }

@@ -209,7 +209,19 @@ pub fn execute(
     plan: &Plan,
     drift: Vec2,
 ) -> VesselState {
-    execute_closed_form(preset, state, plan, drift)
+    execute_from(preset, state, None, plan, drift)
+}
+
+/// [`execute`] given `heading_unit`, `unit(state.heading)` when the caller keeps it (one sine
+/// fewer per interval).
+pub(crate) fn execute_from(
+    preset: &VesselPreset,
+    state: &VesselState,
+    heading_unit: Option<Vec2>,
+    plan: &Plan,
+    drift: Vec2,
+) -> VesselState {
+    closed_form(preset, state, heading_unit, plan, drift)
         .unwrap_or_else(|| execute_rk4(preset, state, plan, drift))
 }
 
@@ -218,6 +230,17 @@ pub fn execute(
 pub fn execute_closed_form(
     preset: &VesselPreset,
     state: &VesselState,
+    plan: &Plan,
+    drift: Vec2,
+) -> Option<VesselState> {
+    closed_form(preset, state, None, plan, drift)
+}
+
+/// [`execute_closed_form`] with the start heading's unit vector when known.
+fn closed_form(
+    preset: &VesselPreset,
+    state: &VesselState,
+    heading_unit: Option<Vec2>,
     plan: &Plan,
     drift: Vec2,
 ) -> Option<VesselState> {
@@ -259,16 +282,20 @@ pub fn execute_closed_form(
         }
         let pieces = pieces as usize;
         let len = h / pieces as f64;
+        let start = match heading_unit {
+            Some(u) if half == 0 => u,
+            _ => unit_not_kept(heading),
+        };
         if a == 0.0 && b == 0.0 {
             // A straight half: the mean speed times its length.
             let mean = u0 + accel * (t_half + 0.5 * h);
-            position += crate::angle::unit(heading) * (mean * h);
+            position += start * (mean * h);
             continue;
         }
         // The heading at the nodes is the piece's start turned by less than half a radian
         // (PIECE_TURN + PIECE_BEND / 2): one sine per half, series for the turns, and each
         // piece's start the last one's turned by its whole turn.
-        let (mut s0, mut c0) = heading.sin_cos();
+        let (mut s0, mut c0) = (start.y, start.x);
         for k in 0..pieces {
             let t0 = k as f64 * len;
             let r_start = a + yaw_accel * t0;
@@ -291,6 +318,13 @@ pub fn execute_closed_form(
         speed: u_end.max(0.0),
         yaw_rate: r2,
     })
+}
+
+/// `unit(heading)` out of line: inlined, the compiler computes it whether or not a kept vector
+/// makes it unneeded.
+#[inline(never)]
+fn unit_not_kept(heading: f64) -> Vec2 {
+    crate::angle::unit(heading)
 }
 
 /// Runs a plan by RK4 sub-steps of at most `preset.substep`, whatever the limits.
@@ -477,6 +511,9 @@ mod tests {
                 assert!(wrap_pi(fast.heading - rk4.heading).abs() <= 1e-9);
                 assert!((fast.yaw_rate - rk4.yaw_rate).abs() <= 1e-9);
                 assert_eq!(execute(&preset, s, plan, *drift), fast);
+                // The caller's kept unit vector is the one computed here, bit for bit.
+                let kept = Some(crate::angle::unit(s.heading));
+                assert_eq!(execute_from(&preset, s, kept, plan, *drift), fast);
             }
             // Most plans take the closed form; the rest exercise the fallback.
             assert!(closed > plans.len() / 2, "closed form for {closed} plans");

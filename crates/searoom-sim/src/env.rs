@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 use searoom_geometry::{Vcs, VelocityObstacle, ttc_unchecked};
 
 use crate::Vec2;
-use crate::angle::{unit, wrap_pi};
+use crate::angle::wrap_pi;
 use crate::colreg::Encounter;
 use crate::error::SimError;
 use crate::observation::{
@@ -941,15 +941,17 @@ impl<F: VelocityFilter> Env<F> {
         // Crossing ahead of a crossing give-way target: a change of side of its heading line
         // while ahead of it.
         let p_own = after.position;
-        for ((p, target), side_before) in pairs_before
+        for (i, ((p, target), side_before)) in pairs_before
             .iter()
             .zip(world.targets())
             .zip(&self.memory.side)
+            .enumerate()
         {
             if p.encounter != Encounter::CrossingGiveWay {
                 continue;
             }
-            let u = unit(target.state.heading);
+            // The world keeps unit(heading) of the state it stepped to.
+            let u = world.heading_unit(i + 1);
             let d = p_own - target.state.position;
             let side_after = u.x * d.y - u.y * d.x;
             if (side_after > 0.0) != (*side_before > 0.0) && u.dot(&d) > 0.0 {

@@ -167,6 +167,26 @@ impl HashGrid {
         }
     }
 
+    /// [`HashGrid::for_each_candidate`] restricted to indices from `first` on: each pair of a
+    /// set once, without a per-candidate index test in the linear mode.
+    pub fn for_each_candidate_from(
+        &self,
+        first: usize,
+        center: Vec2,
+        radius: f64,
+        mut f: impl FnMut(usize),
+    ) {
+        if self.len <= LINEAR_MAX {
+            (first..self.len).for_each(f);
+        } else {
+            self.for_each_candidate(center, radius, |i| {
+                if i >= first {
+                    f(i);
+                }
+            });
+        }
+    }
+
     /// Indices of the points within `radius` of `center` (distance `<= radius`), written into
     /// `out` in increasing order.
     pub fn within(&self, points: &[Vec2], center: Vec2, radius: f64, out: &mut Vec<usize>) {
@@ -199,5 +219,17 @@ mod tests {
         let mut seen = vec![0; pts.len()];
         g.for_each_candidate(Vec2::zeros(), 1e9, |i| seen[i] += 1);
         assert!(seen.iter().all(|&n| n == 1));
+        for (n, first) in [(50, 17), (12, 5), (12, 12)] {
+            let mut g = HashGrid::new(64, 10.0);
+            g.rebuild(&pts[..n]);
+            let mut from = Vec::new();
+            g.for_each_candidate_from(first, Vec2::zeros(), 15.0, |i| from.push(i));
+            let mut all = Vec::new();
+            g.for_each_candidate(Vec2::zeros(), 15.0, |i| all.push(i));
+            all.retain(|&i| i >= first);
+            from.sort_unstable();
+            all.sort_unstable();
+            assert_eq!(from, all, "n {n} first {first}");
+        }
     }
 }

@@ -42,7 +42,7 @@ use crate::colreg::{
     ColregConfig, Encounter, EncounterTracker, Pose, assess_for_tracker, classify_sector,
 };
 use crate::disturbance::Disturbance;
-use crate::dynamics::execute;
+use crate::dynamics::execute_from;
 use crate::obstacles::{ObstacleConfig, Obstacles};
 use crate::reach::Reach;
 use crate::scenario::{Bounds, Scenario, ScenarioError};
@@ -349,11 +349,11 @@ const STEADY_TOL: f64 = 1e-12;
 /// steady ship asked to hold (yaw rate, speed and heading already those of the command, to
 /// rounding) moved along the straight line the dynamics integrate, in closed form: the result
 /// agrees with `advance` to rounding and costs no integration. `water` is the ship's
-/// [`VesselState::velocity_through_water`], kept from the last refresh.
+/// [`VesselState::velocity_through_water`] and heading unit vector, kept from the last refresh.
 fn advance_ship(
     preset: &VesselPreset,
     state: &VesselState,
-    water: Vec2,
+    water: &Water,
     command: &Command,
     dt: f64,
     drift: Vec2,
@@ -369,7 +369,7 @@ fn advance_ship(
         && state.speed <= preset.speed_max;
     if steady {
         let mut next = *state;
-        next.position += (water + drift) * dt;
+        next.position += (water.velocity + drift) * dt;
         return next;
     }
     let reach = match reach {
@@ -379,7 +379,9 @@ fn advance_ship(
             Err(_) => return *state,
         },
     };
-    execute(preset, state, &reach.plan(command), drift)
+    // The kept unit is unit(heading) of this very state (refresh follows every change).
+    let unit = (water.heading == state.heading).then_some(water.unit);
+    execute_from(preset, state, unit, &reach.plan(command), drift)
 }
 
 /// SplitMix64: a seed hashed into an unrelated one (seeds of sub-generators, episode chains).
@@ -632,7 +634,7 @@ impl World {
         own.state = advance_ship(
             &own.preset,
             &own.state,
-            self.water[0].velocity,
+            &self.water[0],
             &command,
             dt,
             own_drift,
@@ -645,7 +647,7 @@ impl World {
             ship.state = advance_ship(
                 &ship.preset,
                 &ship.state,
-                water.velocity,
+                water,
                 &water.command,
                 dt,
                 target_drift,
@@ -766,23 +768,21 @@ impl World {
                     ev.traffic_collisions_dropped += 1;
                 }
             };
-            grid.for_each_candidate(pi, reach_all, |j| {
-                if j > i {
-                    let sj = &ships[j];
-                    // Squares: no root per pair (a few dozen pairs per step with 8 ships).
-                    let r = si.radius + sj.radius;
-                    if (sj.state.position - pi).norm_squared() < r * r {
-                        push(
-                            events,
-                            TrafficCollision {
-                                target: i - 1,
-                                other: Other::Target {
-                                    index: j - 1,
-                                    id: sj.id,
-                                },
+            grid.for_each_candidate_from(i + 1, pi, reach_all, |j| {
+                let sj = &ships[j];
+                // Squares: no root per pair (a few dozen pairs per step with 8 ships).
+                let r = si.radius + sj.radius;
+                if (sj.state.position - pi).norm_squared() < r * r {
+                    push(
+                        events,
+                        TrafficCollision {
+                            target: i - 1,
+                            other: Other::Target {
+                                index: j - 1,
+                                id: sj.id,
                             },
-                        );
-                    }
+                        },
+                    );
                 }
             });
             if !obstacles.is_empty() {
