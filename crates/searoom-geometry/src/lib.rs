@@ -25,6 +25,7 @@ mod primitive;
 mod rule;
 mod safety;
 mod select;
+mod trig;
 mod vcs;
 
 /// A vector in the plane (m or m/s, east/north).
@@ -42,4 +43,5 @@ pub use select::{
     FALLBACK_GRID, SafeVelocity, SelectionScratch, min_time_to_collision, safe_velocity,
     safe_velocity_with_rules, safe_velocity_with_rules_untimed,
 };
+pub use trig::sin_cos_small;
 pub use vcs::{KinematicLimits, Vcs};

@@ -7,6 +7,7 @@ use std::f64::consts::PI;
 use crate::Vec2;
 use crate::error::{GeometryError, Result, finite, finite_vec, non_negative};
 use crate::primitive::{Primitive, det};
+use crate::trig::sin_cos;
 
 /// Relative tolerance of the admissibility test (m/s per m/s, and rad).
 const ADMIT_TOL: f64 = 1e-9;
@@ -67,7 +68,9 @@ impl Vcs {
         }
         // The edges are the axis turned by +- half_width: two sines for three directions.
         let (sh, ch) = heading.sin_cos();
-        let (sw, cw) = half_width.sin_cos();
+        // One interval's turn is mostly small: the series (and the same as `velocity` uses, so
+        // that the edges are its velocities at offsets +- half_width bit for bit).
+        let (sw, cw) = sin_cos(half_width);
         let dir = Vec2::new(ch, sh);
         let left = Vec2::new(ch * cw - sh * sw, sh * cw + ch * sw);
         let right = Vec2::new(ch * cw + sh * sw, sh * cw - ch * sw);
@@ -165,8 +168,10 @@ impl Vcs {
 
     /// The velocity at speed `s` and heading `heading + offset`.
     pub fn velocity(&self, speed: f64, offset: f64) -> Vec2 {
-        let h = self.heading + offset;
-        self.center + Vec2::new(h.cos(), h.sin()) * speed
+        // The axis turned by the offset: no sine of a large angle.
+        let (so, co) = sin_cos(offset);
+        let d = self.dir;
+        self.center + Vec2::new(d.x * co - d.y * so, d.y * co + d.x * so) * speed
     }
 
     /// Whether `u` is admissible (within a relative tolerance of 1e-9).

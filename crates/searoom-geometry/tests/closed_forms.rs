@@ -480,6 +480,30 @@ fn vcs_errors() {
 }
 
 #[test]
+fn vcs_velocity_is_the_axis_turned_by_the_offset() {
+    // Against the angle's own sine and cosine, on both sides of the series' domain (|x| <= 0.5).
+    for (k, &hw) in [0.05, 0.3, 0.5, 0.7, 1.4, PI].iter().enumerate() {
+        let heading = -3.0 + 1.1 * k as f64;
+        let center = v(0.4, -0.3);
+        let vcs = Vcs::new(center, heading, hw, 1.0, 7.0).unwrap();
+        for i in -8..=8 {
+            let offset = hw * i as f64 / 8.0;
+            let h = heading + offset;
+            let want = center + v(h.cos(), h.sin()) * 7.0;
+            let got = vcs.velocity(7.0, offset);
+            assert!(
+                (got - want).norm() <= 1e-14,
+                "hw {hw} offset {offset}: {got} vs {want}"
+            );
+        }
+        // The corners are admissible (the edges are built from the same sine and cosine).
+        for s in [1.0, 7.0] {
+            assert!(vcs.contains(vcs.velocity(s, hw)) && vcs.contains(vcs.velocity(s, -hw)));
+        }
+    }
+}
+
+#[test]
 fn vcs_membership_and_projection() {
     // North, +-0.2 rad, speeds [3, 6].
     let vcs = Vcs::new(v(0.0, 0.0), FRAC_PI_2, 0.2, 3.0, 6.0).unwrap();

@@ -29,6 +29,7 @@ use crate::angle::wrap_pi;
 use crate::error::Result;
 use crate::reach::{Plan, Reach};
 use crate::vessel::{Command, VesselPreset, VesselState};
+use searoom_geometry::sin_cos_small;
 
 /// Open-loop inputs of the plants.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,50 +157,6 @@ const GL_WEIGHTS: [f64; 4] = [
     0.652_145_154_862_546_1,
     0.347_854_845_137_453_9,
 ];
-
-/// `(sin x, cos x)` for `|x| <= 0.5` by the Taylor series to `x^15` and `x^16` (the next
-/// terms are below 1e-19), to `x^9` and `x^10` for `|x| <= 1/8`.
-#[inline]
-fn sin_cos_small(x: f64) -> (f64, f64) {
-    // Horner on the nested forms sin x = x (1 - x^2/(2 3) (1 - x^2/(4 5) (...))) and
-    // cos x = 1 - x^2/(1 2) (1 - x^2/(3 4) (...)).
-    const SIN: [f64; 7] = [
-        1.0 / 6.0,
-        1.0 / 20.0,
-        1.0 / 42.0,
-        1.0 / 72.0,
-        1.0 / 110.0,
-        1.0 / 156.0,
-        1.0 / 210.0,
-    ];
-    const COS: [f64; 8] = [
-        1.0 / 2.0,
-        1.0 / 12.0,
-        1.0 / 30.0,
-        1.0 / 56.0,
-        1.0 / 90.0,
-        1.0 / 132.0,
-        1.0 / 182.0,
-        1.0 / 240.0,
-    ];
-    let x2 = x * x;
-    // Below 1/8 rad (most nodes) the terms past x^9 and x^10 are under 3e-18: nine steps
-    // instead of fifteen.
-    let (sin_terms, cos_terms) = if x2 <= 1.0 / 64.0 {
-        (&SIN[..4], &COS[..5])
-    } else {
-        (&SIN[..], &COS[..])
-    };
-    let s = sin_terms
-        .iter()
-        .rev()
-        .fold(1.0, |acc, k| 1.0 - x2 * k * acc);
-    let c = cos_terms
-        .iter()
-        .rev()
-        .fold(1.0, |acc, k| 1.0 - x2 * k * acc);
-    (x * s, c)
-}
 
 /// Runs a plan: the autopilot's feed-forward controls over both halves of the interval; in
 /// closed form when no limit binds ([`execute_closed_form`]), else by RK4 ([`execute_rk4`]).
@@ -518,18 +475,6 @@ mod tests {
             // Most plans take the closed form; the rest exercise the fallback.
             assert!(closed > plans.len() / 2, "closed form for {closed} plans");
             assert!(closed < plans.len(), "no fallback exercised");
-        }
-    }
-
-    #[test]
-    fn small_angle_series_matches_the_library() {
-        for k in -500..=500 {
-            let x = k as f64 * 1e-3;
-            let (s, c) = sin_cos_small(x);
-            assert!(
-                (s - x.sin()).abs() <= 2e-16 && (c - x.cos()).abs() <= 2e-16,
-                "{x}"
-            );
         }
     }
 
