@@ -5,6 +5,11 @@
 //! first steps the batch through about two episodes (1500 steps, at most 3 s, untimed): reset
 //! at once, its environments meet their traffic together, and the first hundreds of steps cost
 //! more than the mix of phases that a long run sees.
+//!
+//! `SEAROOM_SLICES=K` times K slices of `seconds` each, one after the other on the same batch,
+//! and prints their best, median and worst. The machine's speed moves by a quarter within
+//! seconds (other tenants of its host), and a slow slice is the host's, not the code's: the
+//! best slice is the nearest figure to what the code costs, as with `timeit`'s minimum.
 
 mod common;
 
@@ -26,25 +31,45 @@ fn main() {
     if fixed_steps.is_none() {
         warm_up(&mut batch, &pool, &mut obs);
     }
-    let start = Instant::now();
+    let slices: usize = std::env::var("SEAROOM_SLICES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .filter(|&k| k > 0 && fixed_steps.is_none())
+        .unwrap_or(1);
     let mut steps = 0usize;
-    let more = |steps: usize| match fixed_steps {
-        Some(total) => steps < total,
-        None => start.elapsed().as_secs_f64() < seconds,
-    };
-    while more(steps) {
-        for _ in 0..fixed_steps.map_or(16, |_| 1) {
-            batch
-                .step(&pool[steps % pool.len()], &mut obs)
-                .expect("step");
-            steps += 1;
+    let mut rates = Vec::with_capacity(slices);
+    for _ in 0..slices {
+        let start = Instant::now();
+        let first = steps;
+        let more = |steps: usize| match fixed_steps {
+            Some(total) => steps < total,
+            None => start.elapsed().as_secs_f64() < seconds,
+        };
+        while more(steps) {
+            for _ in 0..fixed_steps.map_or(16, |_| 1) {
+                batch
+                    .step(&pool[steps % pool.len()], &mut obs)
+                    .expect("step");
+                steps += 1;
+            }
         }
+        rates.push(((steps - first) * n) as f64 / start.elapsed().as_secs_f64());
     }
-    let elapsed = start.elapsed().as_secs_f64();
-    println!(
-        "envs {n} ships {ships} shield {mode:?} threads {} parallel {}: {:.0} env-steps/s",
+    let head = format!(
+        "envs {n} ships {ships} shield {mode:?} threads {} parallel {}",
         batch.threads(),
         batch.parallel(),
-        (steps * n) as f64 / elapsed
     );
+    if slices == 1 {
+        println!("{head}: {:.0} env-steps/s", rates[0]);
+    } else {
+        rates.sort_by(f64::total_cmp);
+        println!(
+            "{head}: {slices} slices of {seconds} s: best {:.0}, median {:.0}, worst {:.0} \
+             env-steps/s",
+            rates[slices - 1],
+            rates[slices / 2],
+            rates[0]
+        );
+    }
 }
