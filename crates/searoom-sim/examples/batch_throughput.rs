@@ -7,9 +7,9 @@
 //! more than the mix of phases that a long run sees.
 //!
 //! `SEAROOM_SLICES=K` times K slices of `seconds` each, one after the other on the same batch,
-//! and prints their best, median and worst. The machine's speed moves by a quarter within
-//! seconds (other tenants of its host), and a slow slice is the host's, not the code's: the
-//! best slice is the nearest figure to what the code costs, as with `timeit`'s minimum.
+//! and prints their best, median and worst. On a shared host the speed can move by a quarter
+//! within seconds, and a slow slice is then the host's, not the code's: the best slice is the
+//! nearest figure to what the code costs, as with the fastest of repeated `timeit` timings.
 
 mod common;
 
