@@ -200,6 +200,37 @@ impl Vcs {
         if self.contains(u) {
             return u;
         }
+        let w = u - self.center;
+        let s = w.norm();
+        if !self.is_full_circle() && s > 0.0 && self.speed_lo < self.speed_hi {
+            // Within the heading limits the nearest point is radial, on the nearer speed arc
+            // (`contains` failed, so the speed is outside the band); beyond them, on the
+            // nearer heading-limit segment, since the nearest direction of the sector to one
+            // outside it is an edge's.
+            let (of_right, of_left) = (det(self.right, w) >= 0.0, det(w, self.left) >= 0.0);
+            let within = if self.half_width <= PI / 2.0 {
+                of_right && of_left && w.dot(&self.dir) >= 0.0
+            } else {
+                of_right || of_left
+            };
+            if within {
+                let radius = if s > self.speed_hi {
+                    self.speed_hi
+                } else {
+                    self.speed_lo
+                };
+                return self.center + w * (radius / s);
+            }
+            let on_edge = |e: Vec2| self.center + e * w.dot(&e).clamp(self.speed_lo, self.speed_hi);
+            let (a, b) = (on_edge(self.left), on_edge(self.right));
+            return if (a - u).norm_squared() <= (b - u).norm_squared() {
+                a
+            } else {
+                b
+            };
+        }
+        // A full annulus, a single speed or the centre itself: the nearest of the boundary
+        // pieces' feet.
         let (pieces, n) = self.boundary_pieces();
         let mut best = self.velocity(self.speed_lo, 0.0);
         let mut best_d = f64::INFINITY;

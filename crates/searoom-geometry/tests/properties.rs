@@ -557,6 +557,31 @@ proptest! {
         prop_assert!(!select(&s, s.command).infeasible);
     }
 
+    /// `Vcs::project` gives an admissible velocity that no admissible one is nearer than (the
+    /// reference's grid, and densely in the disc about the point), from every direction about
+    /// the centre, behind it included.
+    #[test]
+    fn vcs_projection_is_the_nearest_admissible_velocity(
+        s in scene_strategy(),
+        angle in -PI..PI,
+        radius in 0.0..12.0f64,
+    ) {
+        let u = s.center + v(angle.cos(), angle.sin()) * radius;
+        let x = crate_vcs(&s).project(u);
+        let sc = scale(&s) + radius;
+        prop_assert!(ref_admissible(&s, x, 1e-9 * sc), "{x:?} not admissible for {u:?}");
+        let d = (x - u).norm();
+        let tol = 1e-9 * sc;
+        for g in ref_grid(&s, 60) {
+            prop_assert!((g - u).norm() >= d - tol, "grid {g:?} nearer {u:?} than {x:?}");
+        }
+        if d > tol {
+            for q in disc_points(u, d - tol, 4000) {
+                prop_assert!(!ref_admissible(&s, q, -tol), "{q:?} admissible, nearer than {x:?}");
+            }
+        }
+    }
+
     #[test]
     fn p4_safe_command_passes_and_idempotent(s in scene_strategy(), pick in 0.0..1.0f64) {
         let out = select(&s, s.command);
