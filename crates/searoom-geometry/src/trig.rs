@@ -1,5 +1,6 @@
-//! Sines and cosines of the small angles that one decision interval turns through: a series
-//! costs a fifth of the library's `sin_cos`, and agrees with it to 2e-16.
+//! Sines and cosines of the small angles that one decision interval turns through: nine or
+//! fifteen multiply-adds of a series, without the library's range reduction, agreeing with
+//! the library's `sin_cos` to 2e-16.
 
 /// `(sin x, cos x)` for `|x| <= 0.5` by the Taylor series to `x^15` and `x^16` (the next
 /// terms are below 1e-19), to `x^9` and `x^10` for `|x| <= 1/8`.
