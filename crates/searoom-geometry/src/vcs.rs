@@ -207,9 +207,10 @@ impl Vcs {
             // (`contains` failed, so the speed is outside the band); beyond them, on the
             // nearer heading-limit segment, since the nearest direction of the sector to one
             // outside it is an edge's.
+            // Up to a right angle the two half-planes meet in the sector's wedge alone.
             let (of_right, of_left) = (det(self.right, w) >= 0.0, det(w, self.left) >= 0.0);
             let within = if self.half_width <= PI / 2.0 {
-                of_right && of_left && w.dot(&self.dir) >= 0.0
+                of_right && of_left
             } else {
                 of_right || of_left
             };

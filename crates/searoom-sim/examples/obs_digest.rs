@@ -17,25 +17,24 @@ fn main() {
     let pool = action_pool(n, 7, false);
     // FNV-1a over the observations' bits, then each outcome's, in order.
     let mut digest = 0xcbf2_9ce4_8422_2325u64;
-    let mut eat = |bytes: &[u8]| {
-        for &byte in bytes {
-            digest = (digest ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
-        }
-        digest
-    };
     for k in 0..steps {
         batch.step(&pool[k % pool.len()], &mut obs).expect("step");
         for x in &obs {
-            eat(&x.to_bits().to_le_bytes());
+            digest = fnv1a(digest, &x.to_bits().to_le_bytes());
         }
         for o in batch.outcomes().iter().flatten() {
-            eat(&o.reward.to_bits().to_le_bytes());
-            eat(&o.cost.to_bits().to_le_bytes());
-            eat(&[u8::from(o.terminated), u8::from(o.truncated)]);
+            digest = fnv1a(digest, &o.reward.to_bits().to_le_bytes());
+            digest = fnv1a(digest, &o.cost.to_bits().to_le_bytes());
+            digest = fnv1a(digest, &[u8::from(o.terminated), u8::from(o.truncated)]);
         }
-        let digest = eat(&[]);
         if (k + 1) % 500 == 0 || k + 1 == steps {
             println!("step {} digest {digest:016x}", k + 1);
         }
     }
+}
+
+fn fnv1a(digest: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(digest, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
