@@ -509,3 +509,18 @@ def test_an_unpickled_env_needs_a_reset():
     clone = pickle.loads(pickle.dumps(env))
     with pytest.raises(ResetNeededError):
         clone.step(np.zeros(2, np.float32))
+
+
+def test_pickle_keeps_the_arguments_as_given(tmp_path):
+    """A pickled environment is its constructor's arguments (Gymnasium's EzPickle): a copy
+    rebuilds itself from them, a scenario file included."""
+    path = tmp_path / "head_on.json"
+    path.write_text(json.dumps(generate_scenario("head_on", 3)))
+    env = SearoomEnv(path, shield="vo", reward_weights={"goal": 2.0})
+    state = env.__getstate__()
+    assert state["_ezpickle_args"] == ()
+    assert state["_ezpickle_kwargs"]["scenario"] == path
+    assert state["_ezpickle_kwargs"]["shield"] == "vo"
+    assert state["_ezpickle_kwargs"]["reward_weights"] == {"goal": 2.0}
+    clone = pickle.loads(pickle.dumps(env))
+    np.testing.assert_array_equal(clone.reset(seed=4)[0], env.reset(seed=4)[0])

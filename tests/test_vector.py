@@ -507,3 +507,19 @@ def test_the_gymnasium_batch_does_not_import_torch():
         "assert 'torch' in sys.modules and SearoomVecEnv.__name__ == 'SearoomVecEnv'\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
+def test_sb3_subproc_vec_env_runs_pickled_environments():
+    """SubprocVecEnv sends each factory (cloudpickle) and the environments it builds run in
+    worker processes the episodes a local one runs."""
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    venv = SubprocVecEnv([lambda: SearoomEnv("crossing_give_way", shield="vo")] * 2)
+    try:
+        venv.seed(3)
+        obs = venv.reset()
+        local = SearoomEnv("crossing_give_way", shield="vo")
+        np.testing.assert_array_equal(obs[1], local.reset(seed=4)[0])
+        assert venv.env_method("state")[0]["x"].shape == (2,)
+    finally:
+        venv.close()

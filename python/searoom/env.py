@@ -11,6 +11,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 
 from searoom import _native
 from searoom.exceptions import InvalidArgumentError, ResetNeededError
@@ -74,7 +75,7 @@ def _doc_tables() -> dict[str, str]:
     }
 
 
-class SearoomEnv(gym.Env):
+class SearoomEnv(gym.Env, EzPickle):
     """
     ## Description
 
@@ -304,7 +305,10 @@ class SearoomEnv(gym.Env):
         self._renderer = _make_renderer(
             render_size, render_view, render_span, render_trail, render_panel
         )
-        self._kwargs = {name: value for name, value in locals().items() if name in self._ARGS}
+        # Pickled as these arguments (the native object does not pickle): a copy rebuilds
+        # itself from them, with the scenario as given (a file is read again).
+        given = {name: value for name, value in locals().items() if name in self._ARGS}
+        EzPickle.__init__(self, **given)
         self._native = _native.Env(
             *native_config(
                 shield=shield,
@@ -322,9 +326,8 @@ class SearoomEnv(gym.Env):
                 shield_config=shield_config,
             )
         )
-        self._scenario = _scenario_source(scenario)
         # Read once, here (a file too): resets use what was read, as a vector env does.
-        self._native.set_scenario(self._scenario)
+        self._native.set_scenario(_scenario_source(scenario))
         self.render_mode = render_mode
         # The last step's (commanded, executed) velocities, for the inset.
         self._velocities: tuple[Any, Any] | None = None
@@ -354,7 +357,7 @@ class SearoomEnv(gym.Env):
             raise InvalidArgumentError(
                 f"unknown reset option(s) {sorted(unknown)}; valid: ['scenario']"
             )
-        scenario = None  # the one read last
+        scenario = None
         if "scenario" in options:
             scenario = _scenario_source(options["scenario"])
         if seed is not None:
@@ -364,9 +367,6 @@ class SearoomEnv(gym.Env):
         else:
             native_seed = None  # continues this environment's seed chain
         obs = self._native.reset(scenario, native_seed)
-        # Kept only once it has built a world, so a bad one does not stick.
-        if scenario is not None:
-            self._scenario = scenario
         if self.render_mode is not None:
             self._velocities = None
             self._renderer.clear()
@@ -438,15 +438,6 @@ class SearoomEnv(gym.Env):
             self._window.close()
             self._window = None
         super().close()
-
-    def __getstate__(self) -> dict[str, Any]:
-        # The native object does not pickle: it is rebuilt from the arguments.
-        return {"kwargs": self._kwargs, "scenario": self._scenario}
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        kwargs = dict(state["kwargs"])
-        self.__init__(kwargs.pop("scenario"), **kwargs)  # type: ignore[misc]
-        self._scenario = state["scenario"]
 
 
 SearoomEnv.__doc__ = (SearoomEnv.__doc__ or "").format(
