@@ -96,3 +96,20 @@ def test_demo_runs():
     assert "half-angle 30.0 deg" in out
     assert "-> forbidden" in out and "-> allowed" in out
     assert out.count("intervened=True") == 2 and "infeasible=True" not in out
+
+
+def test_importing_searoom_does_not_import_stable_baselines3():
+    """stable-baselines3 (and torch) come in only with `searoom.sb3`, the home of the
+    stable-baselines3 `VecEnv`, which `searoom.vector.SearoomVecEnv` reaches on first use."""
+    code = (
+        "import sys, searoom, searoom.vector, searoom.evaluation\n"
+        "assert 'stable_baselines3' not in sys.modules, 'stable_baselines3 imported'\n"
+        "assert 'searoom.sb3' not in sys.modules, 'searoom.sb3 imported'\n"
+        "from searoom.vector import SearoomVecEnv\n"
+        "import searoom.sb3\n"
+        "assert SearoomVecEnv is searoom.sb3.SearoomVecEnv\n"
+        "assert SearoomVecEnv.__module__ == 'searoom.sb3'\n"
+        "assert SearoomVecEnv.__qualname__ == 'SearoomVecEnv'\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
