@@ -46,13 +46,13 @@ bench: build
 	cargo bench -p searoom-geometry
 
 bench-env: build
-	$(PY) -m searoom.bench_env --steps 50000
+	$(PY) benchmarks/bench_env.py --steps 50000
 
 bench-vector: build
-	$(PY) -m searoom.bench_vector --seconds 1
+	$(PY) benchmarks/bench_vector.py --seconds 1
 
 bench-render: build
-	taskset -c 1 $(PY) -m searoom.bench_render --frames 2000
+	taskset -c 1 $(PY) benchmarks/bench_render.py --frames 2000
 
 fmt: deps
 	cargo fmt --all

@@ -1,7 +1,7 @@
 """Frames per second of ``env.render()`` through Python (``render_mode="rgb_array"``), 600 x 600
 by default; prints a Markdown table.
 
-    python -m searoom.bench_render [--frames N] [--size 600 600] [--ids searoom/MultiShip-v0 ...]
+    python benchmarks/bench_render.py [--frames N] [--size 600 600] [--ids searoom/MultiShip-v0 ...]
 
 Each environment is stepped with a random policy (reset when an episode ends), and only the
 ``render()`` call after each step is timed: the frame's update from the world, the Rust
@@ -16,7 +16,6 @@ import time
 
 import gymnasium as gym
 import numpy as np
-
 import searoom
 
 _WARM_STEPS = 120

@@ -1,7 +1,7 @@
 """Steps per second of ``gymnasium.make(id).step`` for every searoom id, shield off and on, beside
 ``CartPole-v1`` in the same run; prints a Markdown table.
 
-    python -m searoom.bench_env [--steps N] [--shield hivo] [--ids searoom/HeadOn-v0 ...]
+    python benchmarks/bench_env.py [--steps N] [--shield hivo] [--ids searoom/HeadOn-v0 ...]
 
 A random policy (actions drawn before timing) steps each environment; only the ``step`` calls
 are timed (resets are not), through the wrappers ``gymnasium.make`` adds. Not a test: the
@@ -15,7 +15,6 @@ import time
 
 import gymnasium as gym
 import numpy as np
-
 import searoom
 
 

@@ -1,7 +1,7 @@
 """Env-steps per second of batched searoom environments, every implementation in one run;
 prints Markdown tables.
 
-    python -m searoom.bench_vector [--sizes 1 16 64 256 1024] [--ships 0 8 64]
+    python benchmarks/bench_vector.py [--sizes 1 16 64 256 1024] [--ships 0 8 64]
         [--shields off hivo] [--seconds 1.0] [--hold 1] [--memory] [--ppo]
 
 Implementations, all stepping `multi_ship` scenarios (0 ships: open water) with uniform random
@@ -10,7 +10,7 @@ continuous actions drawn before timing:
 - `rust`: the native batch stepped by a loop inside Rust (`Batch._bench_steps`), nothing
   crossing into Python: the reference for the cost of the Python boundary;
 - `gym`: `searoom.vector.SearoomVectorEnv.step` (Gymnasium's infos every step);
-- `sb3`: `searoom.vector.SearoomVecEnv.step` (stable-baselines3 infos);
+- `sb3`: `searoom.sb3.SearoomVecEnv.step` (stable-baselines3 infos);
 - `sync`: Gymnasium's `SyncVectorEnv` of `SearoomEnv`;
 - `dummy`: stable-baselines3's `DummyVecEnv` of `SearoomEnv`;
 - `subproc`: stable-baselines3's `SubprocVecEnv` of `SearoomEnv` (one process per
@@ -41,10 +41,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-
 import searoom
 from searoom.env import SearoomEnv, generate_scenario
-from searoom.vector import SearoomVecEnv, SearoomVectorEnv
+from searoom.vector import SearoomVectorEnv
 
 IMPLS = ("rust", "gym", "sb3", "sync", "dummy", "subproc")
 
@@ -152,6 +151,8 @@ def native_rates(
     if "gym" in impls:
         runners["gym"] = looped(lambda k: gym_env.step(pool[k % 16]))
     if "sb3" in impls:
+        from searoom.sb3 import SearoomVecEnv  # imports stable-baselines3 and torch
+
         sb = SearoomVecEnv(n, **kwargs)
         sb.seed(0)
         sb.reset()
@@ -246,10 +247,9 @@ def memory_check(total: int = 10_000_000, n: int = 256) -> None:
 
 
 def ppo_check(timesteps: int = 16_384, n_envs: int = 8) -> None:
+    from searoom.vector import make_sb3_vec_env
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
-
-    from searoom.vector import make_sb3_vec_env
 
     rows = []
     for name, make in (
