@@ -340,7 +340,7 @@ def test_numbers_are_checked_up_front_naming_the_flag(tmp_path, flag, value):
 
 def test_rollout_streams_its_logs_in_batches(tmp_path, monkeypatch):
     """Logs are written as each batch ends; a run never holds more than a batch of them."""
-    from searoom import evaluation as ev
+    from searoom.evaluation import rollout as ev  # where run_episodes reads them
 
     monkeypatch.setattr(ev, "RECORD_BATCH", 2)
     held = []
@@ -359,7 +359,7 @@ def test_rollout_streams_its_logs_in_batches(tmp_path, monkeypatch):
 
 
 def test_a_batch_of_any_size_runs_the_same_episodes(tmp_path, monkeypatch):
-    from searoom import evaluation as ev
+    from searoom.evaluation import rollout as ev  # where run_episodes reads RECORD_BATCH
 
     assert rollout(tmp_path / "one", "--episodes", "3", "--seed", "5")[0] == 0
     monkeypatch.setattr(ev, "RECORD_BATCH", 1)

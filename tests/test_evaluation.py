@@ -150,3 +150,25 @@ def test_suite_refuses_what_would_merge_or_overflow_rows():
     cases = ev.suite("tiny", seed=2**64 - 3, episodes=3)
     assert cases[0].seeds == range(2**64 - 3, 2**64)  # a range: no list of 10**9 seeds either
     assert len(ev.suite("tiny", episodes=10**9)[0].seeds) == 10**9
+
+
+def test_the_evaluation_modules_import_only_earlier_ones():
+    """statistics <- suite <- rollout <- report: each module of the package imports only
+    modules before it (no import circles), and the package re-exports them."""
+    import ast
+    from pathlib import Path
+
+    order = ["statistics", "suite", "rollout", "report"]
+    folder = Path(ev.__file__).parent
+    for k, name in enumerate(order):
+        tree = ast.parse((folder / f"{name}.py").read_text())
+        imported = {
+            node.module.rpartition(".")[2]
+            for node in ast.walk(tree)
+            if isinstance(node, ast.ImportFrom)
+            and node.module
+            and node.module.startswith("searoom.evaluation.")
+        }
+        assert imported <= set(order[:k]), (name, imported)
+    for name in ("run_episodes", "scenario_case", "suite", "summarize", "write_outputs"):
+        assert getattr(ev, name).__module__.startswith("searoom.evaluation."), name

@@ -272,6 +272,7 @@ def _vecnormalize_argument(p: argparse.ArgumentParser) -> None:
 def rollout(args: argparse.Namespace) -> int:
     from searoom import evaluation as ev
     from searoom.episode_log import write_episode_log
+    from searoom.evaluation import rollout as episodes
     from searoom.policies import load_policy
 
     # Every argument is checked before the first episode, and the folder last of all.
@@ -295,7 +296,7 @@ def rollout(args: argparse.Namespace) -> int:
 
     # Logs go to disk batch by batch; only the metrics stay. With video, one episode at a
     # time: a 600 x 600 episode is about 1 MB per frame.
-    batch = 1 if args.video else ev.RECORD_BATCH
+    batch = 1 if args.video else episodes.RECORD_BATCH  # the batch run_episodes records in
     results: list[ev.EpisodeResult] = []
     for first in range(0, args.episodes, batch):
         part = ev.scenario_case(args.scenario, seeds[first : first + batch])
