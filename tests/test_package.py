@@ -1,4 +1,4 @@
-"""The package surface: stubs that match the native module, explicit exports, the demo."""
+"""The package surface: stubs that match the native module, explicit exports, the geometry tour."""
 
 import ast
 import inspect
@@ -86,9 +86,9 @@ def test_public_functions_have_docstrings_with_units():
         assert "(s)" in doc or "(m)" in doc or "(m/s)" in doc, name
 
 
-def test_demo_runs():
+def test_geometry_tour_runs():
     done = subprocess.run(
-        [sys.executable, "-m", "searoom.demo"], capture_output=True, text=True, check=False
+        [sys.executable, "-m", "searoom.geometry_tour"], capture_output=True, text=True, check=False
     )
     assert done.returncode == 0, done.stderr
     out = done.stdout

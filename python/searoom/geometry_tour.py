@@ -1,4 +1,4 @@
-"""Worked examples of searoom's velocity-obstacle geometry: ``python -m searoom.demo``.
+"""Worked examples of searoom's velocity-obstacle geometry: ``python -m searoom.geometry_tour``.
 
 Frame: x east, y north; headings in degrees counter-clockwise from east (so north is 90).
 """
