@@ -14,7 +14,9 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from searoom import _native
+from searoom._env_doc import fill_env_doc
 from searoom.exceptions import InvalidArgumentError, ResetNeededError
+from searoom.render import HumanWindow, native_renderer, require_display
 
 __all__ = ["DISCRETE_ACTIONS", "FAMILIES", "SearoomEnv", "generate_scenario"]
 
@@ -28,51 +30,6 @@ _SHIELD_MODES = ("hivo", "vo", "ivo", "off")
 _ACTION_TYPES = ("continuous", "discrete")
 _INFLATIONS = ("d_safe", "adaptive", "none")
 _RENDER_MODES = ("human", "rgb_array")
-_RENDER_VIEWS = ("follow", "fit")
-
-# Definitions of the reward terms (the Rust reward module has the full formulas).
-_TERM_DEFINITIONS = {
-    "progress": "(goal distance before - after) / (speed_max dt): about +1 per step at full "
-    "speed straight at the goal",
-    "goal": "+1 on the step the goal is reached",
-    "collision": "-1 on a step with any collision",
-    "near_miss": "-max((d_safe - d) / d_safe) over the step's near misses (eq. 4's d_safe), "
-    "in [-1, 0]",
-    "out_of_bounds": "-1 on the step own ship leaves the bounds",
-    "give_way_starboard": "head-on or crossing give-way role before CPA: the step's share of "
-    "a clear (30 deg) starboard alteration, times an earliness factor clamp(tcpa / "
-    "(0.5 t_max), 0, 1); up to +1 per manoeuvre",
-    "give_way_port": "same roles: -(port heading change beyond 0.5 deg) / 30 deg",
-    "crossing_ahead": "-1 per crossing give-way target whose bow own ship crosses this step "
-    "(Rule 15)",
-    "stand_on": "crossing stand-on or overtaken role before Rule 17 applies: 1 - min(dev, 2), "
-    "dev = heading change / 10 deg + speed change / (0.1 speed_max), in [-1, 1]",
-    "shield": "-correction / speed_max: how far the shield moved the command",
-    "smoothness": "-norm(commanded_t - commanded_(t-1)) / speed_max (velocities over ground)",
-}
-
-
-def _table(rows: list[tuple[str, ...]], header: tuple[str, ...], first_index: bool) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for i, row in enumerate(rows):
-        cells = (str(i), *(f"`{row[0]}`", *row[1:])) if first_index else row
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
-
-
-def _doc_tables() -> dict[str, str]:
-    own, slot = _native.feature_table()
-    weights = _native.default_reward_weights()
-    rewards = [
-        (f"`{n}`", _TERM_DEFINITIONS[n], f"{weights[n]:g}") for n in _native.reward_term_names()
-    ]
-    actions = [(str(i), f"`{n}`") for i, n in enumerate(DISCRETE_ACTIONS)]
-    return {
-        "own_table": _table(own, ("#", "name", "value", "scale"), True),
-        "slot_table": _table(slot, ("#", "name", "value", "scale"), True),
-        "reward_table": _table(rewards, ("term", "definition", "default weight"), False),
-        "discrete_table": _table(actions, ("action", "manoeuvre"), False),
-    }
 
 
 class SearoomEnv(gym.Env, EzPickle):
@@ -302,7 +259,7 @@ class SearoomEnv(gym.Env, EzPickle):
             raise InvalidArgumentError(
                 f"render_mode={render_mode!r}: expected None or one of {_RENDER_MODES}"
             )
-        self._renderer = _make_renderer(
+        self._renderer = native_renderer(
             render_size, render_view, render_span, render_trail, render_panel
         )
         # Pickled as these arguments (the native object does not pickle): a copy rebuilds
@@ -333,8 +290,6 @@ class SearoomEnv(gym.Env, EzPickle):
         self._velocities: tuple[Any, Any] | None = None
         self._window: Any = None
         if render_mode == "human":
-            from searoom.render import require_display
-
             require_display()
         self.observation_space, self.action_space = spaces_for(
             self._native.observation_len, action_type
@@ -425,8 +380,6 @@ class SearoomEnv(gym.Env, EzPickle):
         if self.render_mode == "rgb_array":
             return frame
         if self._window is None:
-            from searoom.render import HumanWindow
-
             r = self._renderer
             self._window = HumanWindow(r.width, r.height, self.metadata["render_fps"])
         self._window.show(frame)
@@ -440,54 +393,9 @@ class SearoomEnv(gym.Env, EzPickle):
         super().close()
 
 
-SearoomEnv.__doc__ = (SearoomEnv.__doc__ or "").format(
-    render_fps=SearoomEnv.metadata["render_fps"],
-    n_discrete=len(DISCRETE_ACTIONS),
-    families=", ".join(f"`{f}`" for f in FAMILIES),
-    **{k: v.replace("\n", "\n    ") for k, v in _doc_tables().items()},
+SearoomEnv.__doc__ = fill_env_doc(
+    SearoomEnv.__doc__ or "", render_fps=SearoomEnv.metadata["render_fps"]
 )
-
-
-def _make_renderer(size: Any, view: Any, span: Any, trail: Any, panel: Any) -> _native.Renderer:
-    """The native renderer of the render arguments, each checked (it holds no image until the
-    first picture, so every environment has one)."""
-    if (
-        isinstance(size, str | bytes)
-        or not hasattr(size, "__len__")
-        or len(size) != 2
-        or not all(_is_int(v) for v in size)
-    ):
-        raise InvalidArgumentError(f"render_size={size!r}: expected (width, height), two ints")
-    if view not in _RENDER_VIEWS:
-        raise InvalidArgumentError(f"render_view={view!r}: expected one of {_RENDER_VIEWS}")
-    if isinstance(span, bool) or not isinstance(span, int | float | np.number):
-        raise InvalidArgumentError(f"render_span={span!r}: expected a number (m)")
-    if not _is_int(trail):
-        raise InvalidArgumentError(f"render_trail={trail!r}: expected an int")
-    if not isinstance(panel, bool | np.bool_):
-        raise InvalidArgumentError(f"render_panel={panel!r}: expected a bool")
-    try:
-        return _native.Renderer(
-            int(size[0]), int(size[1]), view, float(span), int(trail), bool(panel)
-        )
-    except InvalidArgumentError as e:
-        # The native message names its own arguments; name the environment's.
-        names = {
-            "width*height": "render_size[0]*render_size[1]",
-            "width": "render_size[0]",
-            "height": "render_size[1]",
-            "span": "render_span",
-            "trail_length": "render_trail",
-        }
-        msg = str(e)
-        for native, public in names.items():
-            if msg.startswith(native + "="):
-                msg = public + msg[len(native) :]
-        raise InvalidArgumentError(msg) from None
-
-
-def _is_int(value: Any) -> bool:
-    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
 
 
 def _dumps(what: str, value: Any) -> str:

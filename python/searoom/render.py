@@ -20,6 +20,9 @@ imageio-ffmpeg) or an animated GIF, chosen by the file's suffix::
 
 ``HumanWindow`` is the pygame window of ``render_mode="human"``. Both need the ``render``
 extra (``pip install 'searoom[render]'``: imageio, imageio-ffmpeg, pygame, moviepy).
+
+``native_renderer`` is the Rust renderer an environment draws with, built from its render
+arguments (it needs no extra).
 """
 
 from __future__ import annotations
@@ -33,9 +36,21 @@ from typing import Any
 
 import numpy as np
 
+from searoom import _native
 from searoom.exceptions import InvalidArgumentError
 
-__all__ = ["VIDEO_SUFFIXES", "HumanWindow", "display_problem", "require_display", "write_video"]
+__all__ = [
+    "RENDER_VIEWS",
+    "VIDEO_SUFFIXES",
+    "HumanWindow",
+    "display_problem",
+    "native_renderer",
+    "require_display",
+    "write_video",
+]
+
+RENDER_VIEWS: tuple[str, ...] = ("follow", "fit")
+"""Values of `render_view`: centred on own ship, or the scenario's bounds."""
 
 VIDEO_SUFFIXES: tuple[str, ...] = (".mp4", ".gif")
 """File suffixes `write_video` understands (case-insensitive)."""
@@ -228,3 +243,46 @@ class HumanWindow:
         if self.open:
             self._pygame.display.quit()
             self.open = False
+
+
+def native_renderer(size: Any, view: Any, span: Any, trail: Any, panel: Any) -> _native.Renderer:
+    """The native renderer of `SearoomEnv`'s render arguments (`render_size`, `render_view`,
+    `render_span`, `render_trail`, `render_panel`), each checked; it holds no image until the
+    first picture, so every environment has one."""
+    if (
+        isinstance(size, str | bytes)
+        or not hasattr(size, "__len__")
+        or len(size) != 2
+        or not all(_is_int(v) for v in size)
+    ):
+        raise InvalidArgumentError(f"render_size={size!r}: expected (width, height), two ints")
+    if view not in RENDER_VIEWS:
+        raise InvalidArgumentError(f"render_view={view!r}: expected one of {RENDER_VIEWS}")
+    if isinstance(span, bool) or not isinstance(span, int | float | np.number):
+        raise InvalidArgumentError(f"render_span={span!r}: expected a number (m)")
+    if not _is_int(trail):
+        raise InvalidArgumentError(f"render_trail={trail!r}: expected an int")
+    if not isinstance(panel, bool | np.bool_):
+        raise InvalidArgumentError(f"render_panel={panel!r}: expected a bool")
+    try:
+        return _native.Renderer(
+            int(size[0]), int(size[1]), view, float(span), int(trail), bool(panel)
+        )
+    except InvalidArgumentError as e:
+        # The native message names its own arguments; name the environment's.
+        names = {
+            "width*height": "render_size[0]*render_size[1]",
+            "width": "render_size[0]",
+            "height": "render_size[1]",
+            "span": "render_span",
+            "trail_length": "render_trail",
+        }
+        msg = str(e)
+        for native, public in names.items():
+            if msg.startswith(native + "="):
+                msg = public + msg[len(native) :]
+        raise InvalidArgumentError(msg) from None
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
