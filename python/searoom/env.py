@@ -266,23 +266,10 @@ class SearoomEnv(gym.Env, EzPickle):
         # itself from them, with the scenario as given (a file is read again).
         given = {name: value for name, value in locals().items() if name in self._ARGS}
         EzPickle.__init__(self, **given)
-        self._native = _native.Env(
-            *native_config(
-                shield=shield,
-                action_type=action_type,
-                k_obstacles=k_obstacles,
-                sensing_range=sensing_range,
-                n_ships=n_ships,
-                family_params=family_params,
-                terminate_on_collision=terminate_on_collision,
-                reward_weights=reward_weights,
-                colreg_rewards=colreg_rewards,
-                shield_horizon=shield_horizon,
-                inflation=inflation,
-                colreg_constraints=colreg_constraints,
-                shield_config=shield_config,
-            )
-        )
+        # The native environment's configuration: every argument but the scenario (set
+        # below) and the render arguments (the renderer's).
+        config = {n: v for n, v in given.items() if n != "scenario" and not n.startswith("render_")}
+        self._native = _native.Env(*native_config(**config))
         # Read once, here (a file too): resets use what was read, as a vector env does.
         self._native.set_scenario(_scenario_source(scenario))
         self.render_mode = render_mode
