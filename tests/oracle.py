@@ -35,6 +35,19 @@ def _cone_penetration(u, p, apex, scale, r, horizon):
     return np.where(empty, -np.inf, pen)
 
 
+def _vo_ivo_penetrations(u, p, v_r, v_o, r, horizon):
+    """Penetrations of u into the VO (apex v_o) and the IVO (apex (v_r + v_o) / 2, twice the
+    reach) of one obstacle."""
+    vo = _cone_penetration(u, p, v_o, 1.0, r, horizon)
+    ivo = _cone_penetration(u, p, 0.5 * (v_r + v_o), 2.0, r, horizon)
+    return vo, ivo
+
+
+def _det(a, b):
+    """The 2-D cross product a x b, row-wise: which side of a the vector b points to."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
 def penetration(kind, u, p, v_r, v_o, r, horizon, closure=True):
     """Penetration of u into the obstacle of `kind` (see _cone_penetration).
 
@@ -43,16 +56,14 @@ def penetration(kind, u, p, v_r, v_o, r, horizon, closure=True):
     judged as the selection judges it, by the closure of eq. 3's feasible set: forbidden only if
     both cones forbid it."""
     u, p, v_r, v_o = (np.asarray(x, float) for x in (u, p, v_r, v_o))
-    vo = _cone_penetration(u, p, v_o, 1.0, r, horizon)
-    ivo = _cone_penetration(u, p, 0.5 * (v_r + v_o), 2.0, r, horizon)
+    vo, ivo = _vo_ivo_penetrations(u, p, v_r, v_o, r, horizon)
     if kind == "vo":
         return vo
     if kind == "ivo":
         return ivo
-    det = lambda a, b: a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]  # noqa: E731
-    side = np.sign(det(p, v_r - v_o))
+    side = np.sign(_det(p, v_r - v_o))
     w = u - v_o
-    s = det(p, w) * side
+    s = _det(p, w) * side
     tol = 1e-9 * (1 + np.abs(w).sum(axis=-1)) * (1 + np.linalg.norm(p, axis=-1))
     if not closure:
         return np.where((side == 0) | (s <= 0), vo, ivo)
@@ -83,14 +94,12 @@ def clearly_outside(kind, u, p, v_r, v_o, r, horizon, margin=1e-6):
     the line of sight: a point the selection must count as feasible whatever its tolerances."""
     u, p, v_r, v_o = (np.asarray(x, float) for x in (u, p, v_r, v_o))
     scale = margin * (1 + np.linalg.norm(p, axis=-1))
-    vo = _cone_penetration(u, p, v_o, 1.0, r, horizon) < -scale
-    ivo = _cone_penetration(u, p, 0.5 * (v_r + v_o), 2.0, r, horizon) < -scale
+    vo, ivo = (pen < -scale for pen in _vo_ivo_penetrations(u, p, v_r, v_o, r, horizon))
     if kind == "vo":
         return vo
     if kind == "ivo":
         return ivo
-    det = lambda a, b: a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]  # noqa: E731
-    side = np.sign(det(p, v_r - v_o))
-    s = det(p, u - v_o) * side
+    side = np.sign(_det(p, v_r - v_o))
+    s = _det(p, u - v_o) * side
     band = 1e-6 * (1 + np.abs(u - v_o).sum(axis=-1)) * (1 + np.linalg.norm(p, axis=-1))
     return np.where(side == 0, vo, np.where(s > band, ivo, np.where(s < -band, vo, False)))

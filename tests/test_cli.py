@@ -39,20 +39,12 @@ def test_help_documents_both_commands():
 
 
 def test_rollout_writes_logs_and_summary(tmp_path):
+    def vo_rollout(out, episodes):
+        args = ["--policy", "vo", "--episodes", str(episodes), "--seed", "7", "--out", str(out)]
+        return run("rollout", "--scenario", "head_on", *args)
+
     out = tmp_path / "vo"
-    proc = run(
-        "rollout",
-        "--scenario",
-        "head_on",
-        "--policy",
-        "vo",
-        "--episodes",
-        "2",
-        "--seed",
-        "7",
-        "--out",
-        str(out),
-    )
+    proc = vo_rollout(out, 2)
     assert "| `vo@colreg` | head_on | 2 |" in proc.stdout
     logs = [read_episode_log(out / f"episode_{k:04d}.json") for k in range(2)]
     assert [g["seed"] for g in logs] == [7, 8]
@@ -62,19 +54,7 @@ def test_rollout_writes_logs_and_summary(tmp_path):
     assert [e["steps"] for e in summary["episodes"]] == [g["outcome"]["steps"] for g in logs]
     # Same seed, same episode, bit for bit.
     again = tmp_path / "again"
-    run(
-        "rollout",
-        "--scenario",
-        "head_on",
-        "--policy",
-        "vo",
-        "--episodes",
-        "1",
-        "--seed",
-        "7",
-        "--out",
-        str(again),
-    )
+    vo_rollout(again, 1)
     assert (again / "episode_0000.json").read_bytes() == (out / "episode_0000.json").read_bytes()
 
 

@@ -120,24 +120,16 @@ def plot_episode_log(log: Mapping[str, Any] | str | os.PathLike[str], ax: Any = 
         if len(finite) == 0:
             continue
         first, last = finite[0], finite[-1]
-        ax.plot(
-            [c["x"][first]],
-            [c["y"][first]],
-            marker="o",
-            color=colour,
-            ls="none",
-            gid=f"start-{sid}",
-            zorder=4,
-        )
-        ax.plot(
-            [c["x"][last]],
-            [c["y"][last]],
-            marker="s",
-            color=colour,
-            ls="none",
-            gid=f"end-{sid}",
-            zorder=4,
-        )
+        for k, marker, end in ((first, "o", "start"), (last, "s", "end")):
+            ax.plot(
+                [c["x"][k]],
+                [c["y"][k]],
+                marker=marker,
+                color=colour,
+                ls="none",
+                gid=f"{end}-{sid}",
+                zorder=4,
+            )
         ax.annotate(
             str(sid),
             (c["x"][first], c["y"][first]),
