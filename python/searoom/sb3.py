@@ -2,7 +2,7 @@
 
 A module of its own because stable-baselines3 imports torch (seconds and hundreds of MiB):
 `searoom` and `searoom.vector` import it only when `searoom.vector.SearoomVecEnv` or
-`searoom.vector.make_sb3_vec_env` is first used.
+`searoom.vector.make_sb3_vec_env` is first used for a searoom id.
 """
 
 from __future__ import annotations
