@@ -6,7 +6,10 @@ its ids (``searoom/HeadOn-v0``, ``searoom/CrossingGiveWay-v0``, ``searoom/Crossi
 ``searoom/Imazu-v0``, ``searoom/Mixed-v0``) with Gymnasium. ``searoom.geometry`` holds the
 velocity-obstacle geometry (time to collision, CPA, VO/IVO/HIVO cones, ``d_safe``, the adaptive
 safety radius, the velocity change space and safe-velocity selection). ``searoom.exceptions``
-holds the exception classes.
+holds the exception classes. ``searoom.vector`` holds the Gymnasium batch and builds the
+stable-baselines3 one of ``searoom.sb3`` (imported on first use: stable-baselines3 imports
+torch). ``searoom.evaluation`` runs and reports the evaluation suite; ``python -m
+searoom.geometry_tour`` prints worked examples of the geometry.
 """
 
 from searoom import geometry
