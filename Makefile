@@ -37,7 +37,8 @@ rust-check: deps
 	cargo test --workspace
 
 py-check: build
-	$(VENV)/bin/ruff check python training tests
+	$(VENV)/bin/ruff check python training tests benchmarks
+	$(VENV)/bin/ruff format --check python training tests benchmarks
 	$(VENV)/bin/pytest -q
 
 test: rust-check py-check
@@ -56,7 +57,8 @@ bench-render: build
 
 fmt: deps
 	cargo fmt --all
-	$(VENV)/bin/ruff check --fix python training tests
+	$(VENV)/bin/ruff check --fix python training tests benchmarks
+	$(VENV)/bin/ruff format python training tests benchmarks
 
 clean:
 	cargo clean
