@@ -186,7 +186,7 @@ def test_evaluate_names_the_scenario_file_that_does_not_load(tmp_path):
 
     folder = tmp_path / "situations"
     folder.mkdir()
-    good = json.loads(searoom._native.generate_scenario("head_on", 3))
+    good = searoom._native.generate_scenario("head_on", 3)
     (folder / "a_good.json").write_text(json.dumps(good))
     start = good["own_ship"]["ship"]["position"]
     bad = dict(good, own_ship={**good["own_ship"], "goal": start})

@@ -14,6 +14,9 @@ from numpy.typing import NDArray
 
 _Vec = tuple[float, float] | list[float] | NDArray[Any]
 _F64 = NDArray[np.float64]
+# A configuration document: a dict of str, int, float, bool, None, lists and dicts (numpy
+# scalars count as numbers); None is the defaults.
+_Doc = dict[str, Any] | None
 
 __all__ = [
     "AdaptiveRadius",
@@ -22,6 +25,7 @@ __all__ = [
     "Env",
     "InternalError",
     "InvalidArgumentError",
+    "MissingFileError",
     "Renderer",
     "ResetNeededError",
     "SearoomError",
@@ -60,6 +64,13 @@ class SearoomError(Exception):
 class InvalidArgumentError(SearoomError, ValueError):
     """An argument was rejected: non-finite, negative, out of range, or of the wrong shape or
     dtype."""
+
+    path: str | None
+    """The rejected field (``"shield.rule17.tcpa"``, ``"config.rewards.goal"``,
+    ``"scenario.targets[0].ship.length"``), or None when the error names no field."""
+
+class MissingFileError(InvalidArgumentError, FileNotFoundError):
+    """A file named as an argument (a scenario or model file) does not exist."""
 
 class ResetNeededError(SearoomError, RuntimeError):
     """The environment must be reset: step was called before reset or after the episode ended."""
@@ -288,8 +299,9 @@ def default_reward_weights() -> dict[str, float]:
 def feature_table() -> tuple[list[tuple[str, str, str]], list[tuple[str, str, str]]]:
     """The observation feature tables (own, slot), each a list of (name, meaning, scale)."""
 
-def generate_scenario(family: str, seed: int, params: str = "{}") -> str:
-    """The scenario a family generates for seed, as JSON text."""
+def generate_scenario(family: str, seed: int, params: _Doc = None) -> dict[str, Any]:
+    """The scenario a family generates for seed (generator params a FamilyParams dict), as a
+    dict."""
 
 def ship_role_names() -> list[str]:
     """Names of the codes of state()["roles"], by code."""
@@ -305,12 +317,13 @@ def audit_encounters(
     speed: NDArray[np.float64],
     lengths: NDArray[np.float64],
     radii: NDArray[np.float64],
-    config: str = "{}",
-) -> str:
-    """Audits ship 0's encounters with every other ship; the verdicts as a JSON array."""
+    config: _Doc = None,
+) -> list[dict[str, Any]]:
+    """Audits ship 0's encounters with every other ship (config an AuditConfig dict); the
+    verdicts."""
 
-def default_audit_config() -> str:
-    """The audit's default thresholds, as a JSON object."""
+def default_audit_config() -> dict[str, float]:
+    """The audit's default thresholds."""
 
 @final
 class Batch:
@@ -320,10 +333,10 @@ class Batch:
     def __new__(
         cls,
         num_envs: int,
-        config: str = "{}",
-        shield: str = "{}",
-        params: str = "{}",
-        scenario: str = "head_on",
+        config: _Doc = None,
+        shield: _Doc = None,
+        params: _Doc = None,
+        scenario: str | dict[str, Any] = "head_on",
         autoreset: str = "next_step",
         threads: int = 0,
     ) -> Batch: ...
@@ -331,7 +344,7 @@ class Batch:
         """Resets every environment with its seed (None: continue its chain); (N, D)."""
     def reset_masked(self, mask: NDArray[np.bool_], seeds: list[int | None]) -> NDArray[np.float32]:
         """Resets the environments of `mask`; every observation."""
-    def set_scenario(self, scenario: str) -> None:
+    def set_scenario(self, scenario: str | dict[str, Any]) -> None:
         """Replaces the scenario source from the next reset."""
     def step(
         self, actions: NDArray[Any]
@@ -392,12 +405,15 @@ class Batch:
 @final
 class Env:
     """The environment core with the VO safety shield (mode off: unshielded). config, shield
-    and params are JSON objects (EnvConfig, ShieldConfig, FamilyParams)."""
+    and params are dicts (EnvConfig, ShieldConfig, FamilyParams; None: the defaults)."""
 
-    def __new__(cls, config: str = "{}", shield: str = "{}", params: str = "{}") -> Env: ...
-    def set_scenario(self, scenario: str) -> None:
-        """Reads a family name, scenario JSON text or file path now, once, for later resets."""
-    def reset(self, scenario: str | None = None, seed: int | None = None) -> NDArray[np.float32]:
+    def __new__(cls, config: _Doc = None, shield: _Doc = None, params: _Doc = None) -> Env: ...
+    def set_scenario(self, scenario: str | dict[str, Any]) -> None:
+        """Reads a family name, a scenario dict or JSON text, or a file path now, once, for
+        later resets."""
+    def reset(
+        self, scenario: str | dict[str, Any] | None = None, seed: int | None = None
+    ) -> NDArray[np.float32]:
         """Starts an episode with `seed` (None continues the last episode's seed chain); the
         first observation. `scenario` (read once) replaces the present one from this episode
         on; None keeps it."""

@@ -27,7 +27,6 @@ common failures). The command line: ``searoom colregs LOG.json|DIR``.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections import Counter
@@ -39,7 +38,7 @@ import numpy as np
 
 from searoom import _native
 from searoom.episode_log import read_episode_log, validate_episode_log
-from searoom.exceptions import InvalidArgumentError
+from searoom.exceptions import InvalidArgumentError, MissingFileError
 
 __all__ = [
     "AUDIT_DEFAULTS",
@@ -75,12 +74,12 @@ ENCOUNTER_TYPES = (
 #: heading); no default is more lenient than the floors of 20 degrees or half speed, half the
 #: TCPA, 10 degrees to port, 10 degrees and 20 % stand-on, and one hull length or 10 s of
 #: travel passing distance.
-AUDIT_DEFAULTS: dict[str, float] = json.loads(_native.default_audit_config())
+AUDIT_DEFAULTS: dict[str, float] = _native.default_audit_config()
 
 
-def _config_json(config: Mapping[str, Any] | None) -> str:
+def _audit_config(config: Mapping[str, Any] | None) -> dict[str, float]:
     if config is None:
-        return "{}"
+        return {}
     if not isinstance(config, Mapping):
         raise InvalidArgumentError(f"config: expected a dict, got {type(config).__name__}")
     for key, value in config.items():
@@ -92,7 +91,7 @@ def _config_json(config: Mapping[str, Any] | None) -> str:
             raise InvalidArgumentError(f"config.{key}: expected a number, got {value!r}")
         if not math.isfinite(value):
             raise InvalidArgumentError(f"config.{key}: must be finite, got {value!r}")
-    return json.dumps({k: float(v) for k, v in config.items()})
+    return {k: float(v) for k, v in config.items()}
 
 
 def audit_tracks(
@@ -124,8 +123,7 @@ def audit_tracks(
     t = arr(t, 1, "t")
     arrays = [arr(a, 2, n) for a, n in ((x, "x"), (y, "y"), (heading, "heading"), (speed, "speed"))]
     lengths, radii = arr(lengths, 1, "lengths"), arr(radii, 1, "radii")
-    text = _native.audit_encounters(t, *arrays, lengths, radii, _config_json(config))
-    verdicts = json.loads(text)
+    verdicts = _native.audit_encounters(t, *arrays, lengths, radii, _audit_config(config))
     ids = list(range(len(lengths))) if ship_ids is None else [int(i) for i in ship_ids]
     for v in verdicts:
         v["ship_id"] = ids[v.pop("target") + 1]
@@ -173,7 +171,7 @@ def _log_files(path: Path) -> list[Path]:
             raise InvalidArgumentError(f"{path}: no episode logs (*.json) in this folder")
         return files
     if not path.exists():
-        raise FileNotFoundError(f"{path}: no such file or folder")
+        raise MissingFileError(f"{path}: no such file or folder")
     if not path.is_file():
         raise InvalidArgumentError(f"{path}: not a regular file")
     return [path]
@@ -195,7 +193,7 @@ class TrackRecorder:
     """
 
     def __init__(self, config: Mapping[str, Any] | None = None) -> None:
-        _config_json(config)  # rejects a bad config now, not at the end of the episode
+        _audit_config(config)  # rejects a bad config now, not at the end of the episode
         self._config = config
         self._t: list[float] = []
         self._rows: dict[str, list[np.ndarray]] = {k: [] for k in ("x", "y", "headings", "speeds")}

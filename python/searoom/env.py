@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import json
 import os
-import sys
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
@@ -499,25 +497,6 @@ def _is_int(value: Any) -> bool:
     return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
 
 
-def _dumps(what: str, value: Any) -> str:
-    try:
-        return json.dumps(value, allow_nan=False, default=_json_scalar)
-    except ValueError as e:
-        try:
-            path = _non_finite_path(value, what)
-        except RecursionError:
-            path = ""
-        if not path:  # not a float's fault: say what json says
-            raise InvalidArgumentError(f"{what}: {e}") from None
-        raise InvalidArgumentError(f"`{path}` is NaN or infinite; it must be finite") from None
-    except TypeError as e:
-        raise InvalidArgumentError(f"{what}: {e}") from None
-    except RecursionError:
-        raise InvalidArgumentError(
-            f"{what}: nested too deeply (more than about {sys.getrecursionlimit()} levels)"
-        ) from None
-
-
 MAX_NESTING = 64
 """Deepest nesting of dicts and lists in an argument (a scenario is about 5 deep); deeper
 input is refused before anything recurses through it."""
@@ -567,31 +546,12 @@ def unmasked(name: str, action: Any) -> Any:
     return action
 
 
-def _json_scalar(value: Any) -> Any:
-    # numpy scalars (from sweeps, np.linspace, ...) are plain numbers to the configuration.
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"{type(value).__name__} is not a number, string, bool, list or dict")
-
-
-def _non_finite_path(value: Any, path: str) -> str:
-    """The dotted path of the first NaN or infinite float in `value` (JSON has neither)."""
-    if isinstance(value, float) and not np.isfinite(value):
-        return path
-    if isinstance(value, dict | list | tuple):
-        items = value.items() if isinstance(value, dict) else enumerate(value)
-        for key, v in items:
-            found = _non_finite_path(v, f"{path}.{key}")
-            if found:
-                return found
-    return ""
-
-
-def _scenario_source(scenario: Any) -> str:
-    """The native reset's scenario argument: a family name, JSON text or a file path."""
+def _scenario_source(scenario: Any) -> str | dict[str, Any]:
+    """The native reset's scenario argument: a family name, a scenario dict, JSON text or a
+    file path."""
     if isinstance(scenario, Mapping):
         _check_nesting("scenario", scenario)
-        return _dumps("scenario", dict(scenario))
+        return dict(scenario)
     if isinstance(scenario, os.PathLike):
         return os.fspath(scenario)
     if isinstance(scenario, str):
@@ -617,9 +577,9 @@ def native_config(
     inflation: str,
     colreg_constraints: bool,
     shield_config: Mapping[str, Any] | None,
-) -> tuple[str, str, str]:
-    """The native (config, shield, params) JSON documents of the environment arguments, with
-    the string choices checked here (the Rust side checks every value)."""
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """The native (config, shield, params) dicts of the environment arguments, with the string
+    choices checked here (the Rust side checks every value, and names the field)."""
     if shield not in _SHIELD_MODES:
         raise InvalidArgumentError(f"shield={shield!r}: expected one of {_SHIELD_MODES}")
     if action_type not in _ACTION_TYPES:
@@ -654,11 +614,7 @@ def native_config(
         mode=shield, horizon=shield_horizon, inflation=inflation, colreg=colreg_constraints
     )
     params["n_ships"] = n_ships
-    return (
-        _dumps("config", config),
-        _dumps("shield_config", shield_cfg),
-        _dumps("params", params),
-    )
+    return config, shield_cfg, params
 
 
 def spaces_for(obs_len: int, action_type: str) -> tuple[spaces.Box, spaces.Space[Any]]:
@@ -681,4 +637,4 @@ def episode_seed(seed: Any) -> int:
 def generate_scenario(family: str, seed: int, **params: Any) -> dict[str, Any]:
     """The scenario `family` generates for `seed` (with generator `params` such as `n_ships`),
     as a dict that `SearoomEnv(scenario=...)` and `reset(options={"scenario": ...})` accept."""
-    return json.loads(_native.generate_scenario(family, seed, _dumps("params", params)))
+    return _native.generate_scenario(family, seed, params)

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from searoom.env import DISCRETE_ACTIONS
-from searoom.exceptions import InvalidArgumentError
+from searoom.exceptions import InvalidArgumentError, MissingFileError
 
 __all__ = [
     "BUILTIN_POLICIES",
@@ -194,7 +194,7 @@ _VECNORM_FORMAT = "searoom.vecnormalize/1"
 def _regular_file(path: Path, what: str) -> None:
     """Rejects a missing path or anything but a regular file (a FIFO would block reading)."""
     if not path.exists():
-        raise InvalidArgumentError(f"{what} {str(path)!r}: no such file")
+        raise MissingFileError(f"{what} {str(path)!r}: no such file")
     if not path.is_file():
         raise InvalidArgumentError(f"{what} {str(path)!r}: not a regular file")
 
@@ -550,7 +550,7 @@ def load_policy(
         return policy
     path = Path(spec)
     if not path.exists():
-        raise InvalidArgumentError(
+        raise MissingFileError(
             f"policy {spec!r}: not one of {BUILTIN_POLICIES} and no such model file"
         )
     _regular_file(path, "policy")

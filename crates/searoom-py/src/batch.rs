@@ -20,8 +20,9 @@ use searoom_sim::{
     batch::{MAX_ENVS, MAX_THREADS},
 };
 
+use crate::config::from_py;
 use crate::convert::{IntArg, describe};
-use crate::env::{from_json, state_dict};
+use crate::env::{scenario_source, state_dict};
 use crate::error::{Error, Result, guard};
 use crate::infos::{
     GymInfoSet, ObsArray, Sb3Set, Sb3Tuple, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
@@ -48,7 +49,7 @@ fn autoreset_name(mode: Autoreset) -> &'static str {
 }
 
 /// N shielded environments of one configuration and scenario source, stepped together
-/// (configuration as for `Env`; `scenario` a family name, a scenario JSON object as text, or a
+/// (configuration as for `Env`; `scenario` a family name, a scenario dict or JSON text, or a
 /// file path; `autoreset` "next_step", "same_step" or "disabled"; `threads=0` one per core).
 #[pyclass(name = "Batch", module = "searoom._native")]
 pub(crate) struct PyBatch {
@@ -74,26 +75,30 @@ struct KeptSets {
 impl PyBatch {
     #[new]
     #[pyo3(
-        signature = (num_envs, config = "{}", shield = "{}", params = "{}", scenario = "head_on", autoreset = "next_step", threads = IntArg::new(0)),
-        text_signature = "(num_envs, config='{}', shield='{}', params='{}', scenario='head_on', autoreset='next_step', threads=0)"
+        signature = (num_envs, config = None, shield = None, params = None, scenario = None, autoreset = "next_step", threads = IntArg::new(0)),
+        text_signature = "(num_envs, config=None, shield=None, params=None, scenario='head_on', autoreset='next_step', threads=0)"
     )]
+    #[allow(clippy::too_many_arguments)] // the Python constructor's arguments
     fn new(
         num_envs: IntArg,
-        config: &str,
-        shield: &str,
-        params: &str,
-        scenario: &str,
+        config: Option<&Bound<'_, PyAny>>,
+        shield: Option<&Bound<'_, PyAny>>,
+        params: Option<&Bound<'_, PyAny>>,
+        scenario: Option<&Bound<'_, PyAny>>,
         autoreset: &str,
         threads: IntArg,
     ) -> Result<Self> {
         guard(|| {
             let num_envs = num_envs.within("num_envs", 1, MAX_ENVS)?;
             let threads = threads.within("threads", 0, MAX_THREADS)?;
-            let config: EnvConfig = from_json("config", config)?;
-            let shield: ShieldConfig = from_json("shield", shield)?;
-            let params: FamilyParams = from_json("params", params)?;
+            let config: EnvConfig = from_py("config", config)?;
+            let shield: ShieldConfig = from_py("shield", shield)?;
+            let params: FamilyParams = from_py("params", params)?;
             params.validate()?;
-            let source = ScenarioSource::parse(scenario, &params)?;
+            let source = match scenario {
+                Some(scenario) => scenario_source(scenario, &params)?,
+                None => ScenarioSource::parse("head_on", &params)?,
+            };
             let mode = autoreset_from_name(autoreset)?;
             let batch = Batch::new(num_envs, config, shield, source, mode, threads)?;
             let obs = vec![0.0; num_envs * batch.observation_len()];
@@ -146,10 +151,11 @@ impl PyBatch {
         })
     }
 
-    /// Replaces the scenario source (a family name, JSON text or a path) from the next reset.
-    fn set_scenario(&mut self, scenario: &str) -> Result<()> {
+    /// Replaces the scenario source (a family name, a scenario dict or JSON text, or a path)
+    /// from the next reset.
+    fn set_scenario(&mut self, scenario: &Bound<'_, PyAny>) -> Result<()> {
         guard(|| {
-            let source = ScenarioSource::parse(scenario, &self.params)?;
+            let source = scenario_source(scenario, &self.params)?;
             self.batch.set_source(source);
             Ok(())
         })

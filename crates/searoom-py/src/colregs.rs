@@ -1,22 +1,22 @@
 //! The encounter audit (`searoom_sim::colreg::audit`) for Python: ship samples as arrays in,
-//! the verdicts as JSON text out (`searoom.colregs` parses it).
+//! the verdicts out as a list of dicts (`searoom.colregs` adds the ship ids).
 
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use searoom_sim::{AuditConfig, Track, audit};
 
-use crate::env::from_json;
+use crate::config::{from_py, to_py};
 use crate::error::{Error, Result, guard};
 
 /// Audits ship 0's encounters with every other ship. `t` (T,) are the sample times; `x`, `y`,
 /// `heading`, `speed` are (ships, T) float64 arrays (NaN marks a sample where a ship is absent);
 /// `lengths` and `radii` (ships,) the hull lengths and collision radii; `config` an
-/// AuditConfig as JSON. Returns the verdicts as a JSON array.
+/// AuditConfig as a dict (None: the defaults). Returns the verdicts, a list of dicts.
 #[pyfunction]
-#[pyo3(signature = (t, x, y, heading, speed, lengths, radii, config = "{}"))]
+#[pyo3(signature = (t, x, y, heading, speed, lengths, radii, config = None))]
 #[allow(clippy::too_many_arguments)] // one array per recorded quantity
-pub(crate) fn audit_encounters(
-    py: Python<'_>,
+pub(crate) fn audit_encounters<'py>(
+    py: Python<'py>,
     t: PyReadonlyArray1<'_, f64>,
     x: PyReadonlyArray2<'_, f64>,
     y: PyReadonlyArray2<'_, f64>,
@@ -24,10 +24,10 @@ pub(crate) fn audit_encounters(
     speed: PyReadonlyArray2<'_, f64>,
     lengths: PyReadonlyArray1<'_, f64>,
     radii: PyReadonlyArray1<'_, f64>,
-    config: &str,
-) -> Result<String> {
+    config: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyAny>> {
     guard(|| {
-        let config: AuditConfig = from_json("config", config)?;
+        let config: AuditConfig = from_py("config", config)?;
         let t = t.as_slice()?;
         let (lengths, radii) = (lengths.as_slice()?, radii.as_slice()?);
         let n_ships = lengths.len();
@@ -65,14 +65,12 @@ pub(crate) fn audit_encounters(
             })
             .collect();
         let verdicts = py.detach(|| audit(t, &tracks[0], &tracks[1..], &config))?;
-        serde_json::to_string(&verdicts).map_err(|e| Error::argument(e.to_string()))
+        to_py(py, &verdicts)
     })
 }
 
-/// The audit's default thresholds, as a JSON object.
+/// The audit's default thresholds, as a dict.
 #[pyfunction]
-pub(crate) fn default_audit_config() -> Result<String> {
-    guard(|| {
-        serde_json::to_string(&AuditConfig::default()).map_err(|e| Error::argument(e.to_string()))
-    })
+pub(crate) fn default_audit_config(py: Python<'_>) -> Result<Bound<'_, PyAny>> {
+    guard(|| to_py(py, &AuditConfig::default()))
 }

@@ -1,5 +1,5 @@
-//! The environment core (`Env<Shield>`) as a Python class: configuration from JSON, reset from
-//! a family name, a scenario JSON document or a file, step with a continuous or discrete
+//! The environment core (`Env<Shield>`) as a Python class: configuration from dicts, reset
+//! from a family name, a scenario dict, JSON text or a file, step with a continuous or discrete
 //! action, the info dict and the true-state export. The Gymnasium layer is `searoom.env`.
 
 use numpy::{
@@ -8,7 +8,7 @@ use numpy::{
 };
 use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyInt, PyList};
+use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString};
 use searoom_sim::observation::{
     OWN_FEATURE_MEANINGS, OWN_FEATURE_NAMES, OWN_FEATURE_SCALES, SLOT_FEATURE_MEANINGS,
     SLOT_FEATURE_NAMES, SLOT_FEATURE_SCALES,
@@ -19,19 +19,33 @@ use searoom_sim::{
     StepOutcome, Vec2, generate_by_name, next_episode_seed,
 };
 
+use crate::config::{from_py, to_py};
 use crate::convert::{IntArg, describe};
 use crate::error::{Error, Result, guard};
 
-/// Parses a JSON object into `T`, naming the offending field (unknown keys are rejected by the
-/// type's `deny_unknown_fields`).
-pub(crate) fn from_json<T: serde::de::DeserializeOwned>(what: &str, text: &str) -> Result<T> {
-    serde_json::from_str(text).map_err(|e| Error::argument(format!("{what}: {e}")))
+/// A scenario source from Python: a family name, JSON text or a file path (a str), or a
+/// scenario document (a dict); `params` generate a family's scenarios.
+pub(crate) fn scenario_source(
+    scenario: &Bound<'_, PyAny>,
+    params: &FamilyParams,
+) -> Result<ScenarioSource> {
+    if let Ok(text) = scenario.cast::<PyString>() {
+        return Ok(ScenarioSource::parse(&text.to_cow()?, params)?);
+    }
+    if scenario.is_none() {
+        return Err(Error::argument(
+            "scenario must be a family name, a scenario dict or a file path, got None",
+        ));
+    }
+    // The sim reads a scenario document from its text (and checks it there).
+    let document = crate::config::to_value("scenario", scenario)?.to_string();
+    Ok(ScenarioSource::parse(&document, params)?)
 }
 
 /// The environment core with the VO safety shield (mode `off`: unshielded). Configuration is
-/// given as JSON objects: `config` an EnvConfig, `shield` a ShieldConfig, `params` the
+/// given as dicts (or None): `config` an EnvConfig, `shield` a ShieldConfig, `params` the
 /// FamilyParams used when a family name is reset; unknown keys and out-of-range values raise
-/// InvalidArgumentError naming the field.
+/// InvalidArgumentError naming the field (its `path`).
 #[pyclass(name = "Env", module = "searoom._native")]
 pub(crate) struct PyEnv {
     env: Env<Shield>,
@@ -46,12 +60,16 @@ pub(crate) struct PyEnv {
 #[pymethods]
 impl PyEnv {
     #[new]
-    #[pyo3(signature = (config = "{}", shield = "{}", params = "{}"))]
-    fn new(config: &str, shield: &str, params: &str) -> Result<Self> {
+    #[pyo3(signature = (config = None, shield = None, params = None))]
+    fn new(
+        config: Option<&Bound<'_, PyAny>>,
+        shield: Option<&Bound<'_, PyAny>>,
+        params: Option<&Bound<'_, PyAny>>,
+    ) -> Result<Self> {
         guard(|| {
-            let config: EnvConfig = from_json("config", config)?;
-            let shield: ShieldConfig = from_json("shield", shield)?;
-            let params: FamilyParams = from_json("params", params)?;
+            let config: EnvConfig = from_py("config", config)?;
+            let shield: ShieldConfig = from_py("shield", shield)?;
+            let params: FamilyParams = from_py("params", params)?;
             params.validate()?;
             let shield = Shield::new(shield)?;
             Ok(Self {
@@ -64,11 +82,11 @@ impl PyEnv {
         })
     }
 
-    /// Reads `scenario` (a family name, a scenario JSON object as text, or a file path) now,
+    /// Reads `scenario` (a family name, a scenario dict or JSON text, or a file path) now,
     /// once: later resets without a scenario use what was read, as a batch does.
-    fn set_scenario(&mut self, scenario: &str) -> Result<()> {
+    fn set_scenario(&mut self, scenario: &Bound<'_, PyAny>) -> Result<()> {
         guard(|| {
-            self.source = Some(ScenarioSource::parse(scenario, &self.params)?);
+            self.source = Some(scenario_source(scenario, &self.params)?);
             Ok(())
         })
     }
@@ -82,7 +100,7 @@ impl PyEnv {
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
-        scenario: Option<&str>,
+        scenario: Option<&Bound<'py, PyAny>>,
         seed: Option<IntArg>,
     ) -> Result<Bound<'py, PyArray1<f32>>> {
         guard(|| {
@@ -97,7 +115,7 @@ impl PyEnv {
                 }
             };
             let given = scenario
-                .map(|s| ScenarioSource::parse(s, &self.params))
+                .map(|s| scenario_source(s, &self.params))
                 .transpose()?;
             let source = given.as_ref().or(self.source.as_ref()).ok_or_else(|| {
                 Error::argument("no scenario: give one to the first reset or to set_scenario")
@@ -496,15 +514,20 @@ pub(crate) fn encounter_names() -> Result<Vec<&'static str>> {
     guard(|| Ok(Encounter::ALL.iter().map(|e| e.name()).collect()))
 }
 
-/// The scenario a family generates for `seed`, as JSON text (`json.loads` it to edit it and pass
-/// it back as a dict).
+/// The scenario a family generates for `seed` (with generator `params`, a dict), as a dict
+/// (lists and floats as `json.loads` gives them) to edit and pass back.
 #[pyfunction]
-#[pyo3(signature = (family, seed, params = "{}"))]
-pub(crate) fn generate_scenario(family: &str, seed: IntArg, params: &str) -> Result<String> {
+#[pyo3(signature = (family, seed, params = None))]
+pub(crate) fn generate_scenario<'py>(
+    py: Python<'py>,
+    family: &str,
+    seed: IntArg,
+    params: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyAny>> {
     guard(|| {
         let seed = seed.seed("seed")?;
-        let params: FamilyParams = from_json("params", params)?;
+        let params: FamilyParams = from_py("params", params)?;
         params.validate()?;
-        Ok(generate_by_name(family, seed, &params)?.to_json_string())
+        to_py(py, &generate_by_name(family, seed, &params)?)
     })
 }

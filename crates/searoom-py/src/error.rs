@@ -4,7 +4,8 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyException;
+use pyo3::exceptions::{PyException, PyFileNotFoundError};
+use pyo3::intern;
 use pyo3::prelude::*;
 use searoom_geometry::GeometryError;
 use searoom_sim::{BatchError, EnvError, ScenarioError, SimError};
@@ -22,6 +23,14 @@ create_exception!(
     InvalidArgumentError,
     SearoomError,
     "An argument was rejected: non-finite, negative, out of range, or of the wrong shape or dtype. Also a ValueError."
+);
+// Its base is FileNotFoundError (an OSError's layout); module init puts InvalidArgumentError
+// before it, so that the `except` clauses of either kind catch it.
+create_exception!(
+    searoom._native,
+    MissingFileError,
+    PyFileNotFoundError,
+    "A file named as an argument (a scenario or model file) does not exist. Also an InvalidArgumentError and a FileNotFoundError."
 );
 create_exception!(
     searoom._native,
@@ -46,6 +55,9 @@ pub(crate) enum Error {
     Row { row: usize, source: GeometryError },
     /// The binding rejected an argument (shape, dtype, kind name, ...).
     Argument(String),
+    /// An argument's field was rejected: `path` names it (`shield.rule17.tcpa`), `msg` says
+    /// why (naming it too).
+    Field { path: String, msg: String },
     /// A Rust panic, caught.
     Panic(String),
     /// A Python exception raised while converting (passed through unchanged).
@@ -59,6 +71,13 @@ pub(crate) enum Error {
 impl Error {
     pub(crate) fn argument(msg: impl Into<String>) -> Self {
         Error::Argument(msg.into())
+    }
+
+    pub(crate) fn field(path: String, msg: impl Into<String>) -> Self {
+        Error::Field {
+            path,
+            msg: msg.into(),
+        }
     }
 
     /// A failed downcast of an argument already checked, as an argument error.
@@ -93,17 +112,75 @@ impl From<BatchError> for Error {
 impl From<ScenarioError> for Error {
     fn from(e: ScenarioError) -> Self {
         if e.not_found {
-            Error::Py(pyo3::exceptions::PyFileNotFoundError::new_err(e.reason))
+            Error::Py(with_path(
+                MissingFileError::new_err(e.reason),
+                "scenario".to_owned(),
+            ))
         } else {
-            Error::Argument(format!("scenario: {e}"))
+            Error::field(scenario_path(&e), format!("scenario: {e}"))
         }
     }
 }
 
 impl From<SimError> for Error {
     fn from(e: SimError) -> Self {
-        Error::Argument(e.to_string())
+        match sim_path(&e) {
+            Some(path) => Error::field(path, e.to_string()),
+            None => Error::Argument(e.to_string()),
+        }
     }
+}
+
+/// The field path of a scenario error: `scenario`, then the error's path in the document.
+fn scenario_path(e: &ScenarioError) -> String {
+    match e.path.as_str() {
+        "" => "scenario".to_owned(),
+        p if p.starts_with('[') => format!("scenario{p}"),
+        p => format!("scenario.{p}"),
+    }
+}
+
+fn sim_path(e: &SimError) -> Option<String> {
+    match e {
+        SimError::Invalid { field, .. } => Some((*field).to_owned()),
+        SimError::Geometry(_) => None,
+    }
+}
+
+/// The field path of an environment's error, when it names a field.
+fn env_path(e: &EnvError) -> Option<String> {
+    match e {
+        // The environment's own fields are the `config` argument's; a batch reports its
+        // shield's as a config error too, with their `shield.` path.
+        EnvError::Config(e) => sim_path(e).map(|p| {
+            if p.starts_with("shield.") {
+                p
+            } else {
+                format!("config.{p}")
+            }
+        }),
+        EnvError::Scenario(e) => Some(scenario_path(e)),
+        _ => None,
+    }
+}
+
+/// InvalidArgumentError with `path` as its `path` attribute (the class's is None).
+fn invalid_argument(msg: String, path: Option<String>) -> PyErr {
+    let err = InvalidArgumentError::new_err(msg);
+    match path {
+        Some(path) => with_path(err, path),
+        None => err,
+    }
+}
+
+/// `err` with its `path` attribute set.
+fn with_path(err: PyErr, path: String) -> PyErr {
+    Python::attach(|py| {
+        // Setting an attribute of a fresh exception does not fail; if it did, the exception
+        // would still be raised, without its path.
+        let _ = err.value(py).setattr(intern!(py, "path"), path);
+    });
+    err
 }
 
 /// A fresh array that is not contiguous: never, unless numpy changes.
@@ -127,6 +204,7 @@ impl From<Error> for PyErr {
                 InvalidArgumentError::new_err(format!("row {row}: {source}"))
             }
             Error::Argument(msg) => InvalidArgumentError::new_err(msg),
+            Error::Field { path, msg } => invalid_argument(msg, Some(path)),
             Error::Panic(msg) => InternalError::new_err(format!(
                 "internal error in searoom (please report it): {msg}"
             )),
@@ -138,7 +216,7 @@ impl From<Error> for PyErr {
             Error::Env(e @ EnvError::Sim(_)) => {
                 InternalError::new_err(format!("internal error in searoom (please report it): {e}"))
             }
-            Error::Env(e) => InvalidArgumentError::new_err(e.to_string()),
+            Error::Env(e) => invalid_argument(e.to_string(), env_path(&e)),
             Error::Batch(e) => batch_error(e),
         }
     }
@@ -160,9 +238,9 @@ fn batch_error(e: BatchError) -> PyErr {
         } => InternalError::new_err(format!(
             "internal error in searoom (please report it): {msg}"
         )),
-        BatchError::Argument { .. } | BatchError::Env { .. } | BatchError::Scenario { .. } => {
-            InvalidArgumentError::new_err(msg)
-        }
+        BatchError::Argument { field, .. } => invalid_argument(msg, Some(field.to_owned())),
+        BatchError::Env { error, .. } => invalid_argument(msg, env_path(&error)),
+        BatchError::Scenario { error, .. } => invalid_argument(msg, Some(scenario_path(&error))),
     }
 }
 
@@ -181,11 +259,14 @@ pub(crate) fn guard<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
     })
 }
 
-/// Gives the exceptions their second base (see above). Called once from module init.
+/// Gives the exceptions their second base (see above) and InvalidArgumentError its `path`
+/// attribute (None unless the error names a field). Called once from module init.
 pub(crate) fn add_builtin_bases(py: Python<'_>) -> PyResult<()> {
     use pyo3::exceptions::{PyRuntimeError, PyValueError};
     use pyo3::types::PyTuple;
     let base = py.get_type::<SearoomError>();
+    let invalid = py.get_type::<InvalidArgumentError>();
+    invalid.setattr(intern!(py, "path"), py.None())?;
     for (ty, builtin) in [
         (
             py.get_type::<InvalidArgumentError>(),
@@ -203,6 +284,11 @@ pub(crate) fn add_builtin_bases(py: Python<'_>) -> PyResult<()> {
         if !ty.is_subclass(&builtin)? {
             ty.setattr("__bases__", PyTuple::new(py, [&base, &builtin])?)?;
         }
+    }
+    let missing = py.get_type::<MissingFileError>();
+    if !missing.is_subclass(&invalid)? {
+        let builtin = py.get_type::<PyFileNotFoundError>();
+        missing.setattr("__bases__", PyTuple::new(py, [&invalid, &builtin])?)?;
     }
     Ok(())
 }

@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 mod batch;
 mod colregs;
+mod config;
 mod cone;
 mod convert;
 mod disc;
@@ -54,7 +55,9 @@ mod _native {
         feature_table, generate_scenario, reward_term_names, ship_role_names,
     };
     #[pymodule_export]
-    use crate::error::{InternalError, InvalidArgumentError, ResetNeededError, SearoomError};
+    use crate::error::{
+        InternalError, InvalidArgumentError, MissingFileError, ResetNeededError, SearoomError,
+    };
     #[pymodule_export]
     use crate::render::PyRenderer;
     #[pymodule_export]
