@@ -26,7 +26,7 @@ $(STAMP): pyproject.toml | $(PY)
 deps: $(STAMP)
 
 build: deps
-	$(VENV)/bin/maturin develop --release --uv --quiet
+	$(VENV)/bin/maturin develop --release --uv --quiet --features fault-injection
 
 demo: build
 	$(PY) training/demo.py --out demo-out

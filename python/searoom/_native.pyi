@@ -122,8 +122,11 @@ def safe_velocity(
 def min_time_to_collision(u: _Vec, obstacles: Iterable[VelocityObstacle]) -> float:
     """Minimum time to collision (s) of u over obstacles; inf when none."""
 
+# Test and benchmark hooks: present only in a build with the cargo feature `fault-injection`
+# (`make build`); a published wheel has none of them.
 def _panic_for_tests(detached: bool = False) -> None:
-    """Panics on purpose; the panic surfaces as InternalError."""
+    """Test-only (fault-injection builds): panics on purpose; the panic surfaces as
+    InternalError."""
 
 @final
 class Cone:
@@ -398,9 +401,10 @@ class Batch:
     def sensing_range(self, index: int) -> float:
         """The sensing range of environment `index`'s episode (m)."""
     def _inject_panic(self, index: int) -> None:
-        """Tests only: the next step of environment `index` panics."""
+        """Test-only (fault-injection builds): the next step of environment `index` panics."""
     def _bench_steps(self, steps: int, seed: int) -> float:
-        """Benchmarks: `steps` batch steps with random actions drawn in Rust; the seconds."""
+        """Benchmark-only (fault-injection builds): `steps` batch steps with random actions
+        drawn in Rust; the seconds."""
 
 @final
 class Env:

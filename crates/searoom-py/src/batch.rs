@@ -12,8 +12,6 @@ use numpy::{
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rand::rngs::Xoshiro256PlusPlus;
-use rand::{RngExt, SeedableRng};
 use searoom_sim::{
     Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
     ScenarioSource, ShieldConfig,
@@ -355,36 +353,22 @@ impl PyBatch {
         })
     }
 
-    /// Benchmarks: `steps` batch steps with uniform random actions drawn in Rust (a pool of 64
-    /// action sets from `seed`), the GIL released, nothing returned to Python; the seconds it
-    /// took. The pure-Rust reference for the cost of the Python boundary.
+    /// Benchmarks (fault-injection builds only): `steps` batch steps with uniform random
+    /// actions drawn in Rust (64 action sets from `seed`, taken in turn), the GIL released,
+    /// nothing returned to Python; the seconds it took. The pure-Rust reference for the cost
+    /// of the Python boundary.
+    #[cfg(feature = "fault-injection")]
     fn _bench_steps(&mut self, py: Python<'_>, steps: IntArg, seed: u64) -> Result<f64> {
         guard(|| {
             let steps = steps.within("steps", 0, i64::MAX as usize)?;
             let n = self.batch.num_envs();
-            let kind = self.batch.action_kind();
-            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-            let pool: Vec<Vec<Action>> = (0..64)
-                .map(|_| {
-                    (0..n)
-                        .map(|_| match kind {
-                            ActionKind::Continuous => Action::Continuous([
-                                rng.random_range(-1.0..=1.0),
-                                rng.random_range(-1.0..=1.0),
-                            ]),
-                            ActionKind::Discrete => {
-                                Action::Discrete(rng.random_range(0..DISCRETE_ACTIONS.len()))
-                            }
-                        })
-                        .collect()
-                })
-                .collect();
+            let sets = crate::hooks::random_action_sets(self.batch.action_kind(), n, 64, seed);
             let Self { batch, obs, .. } = self;
             py.detach(|| {
                 guard(|| {
                     let start = std::time::Instant::now();
                     for k in 0..steps {
-                        batch.step(&pool[k % pool.len()], obs)?;
+                        batch.step(&sets[k % sets.len()], obs)?;
                     }
                     Ok(start.elapsed().as_secs_f64())
                 })
@@ -392,7 +376,9 @@ impl PyBatch {
         })
     }
 
-    /// Tests only: the next step of environment `index` panics inside the (detached) step.
+    /// Tests only (fault-injection builds): the next step of environment `index` panics
+    /// inside the (detached) step.
+    #[cfg(feature = "fault-injection")]
     fn _inject_panic(&mut self, index: usize) {
         self.batch.inject_panic(index);
     }

@@ -7,12 +7,14 @@ use pyo3::prelude::*;
 
 mod batch;
 mod colregs;
-mod config;
 mod cone;
+mod config;
 mod convert;
 mod disc;
 mod env;
 mod error;
+#[cfg(feature = "fault-injection")]
+mod hooks;
 mod infos;
 mod kept;
 mod render;
@@ -20,25 +22,9 @@ mod safety;
 mod select;
 mod vcs;
 
-/// Panics on purpose, so tests can check that a Rust panic surfaces as InternalError; with
-/// detached=True the panic happens while the GIL is released.
-#[pyfunction]
-#[pyo3(signature = (detached = false))]
-fn _panic_for_tests(py: Python<'_>, detached: bool) -> error::Result<()> {
-    error::guard(|| {
-        if detached {
-            py.detach(|| panic!("deliberate panic for tests (detached)"))
-        } else {
-            panic!("deliberate panic for tests")
-        }
-    })
-}
-
 /// Native core of searoom (private; use searoom.geometry).
 #[pymodule]
 mod _native {
-    #[pymodule_export]
-    use super::_panic_for_tests;
     #[pymodule_export]
     use crate::batch::PyBatch;
     #[pymodule_export]
@@ -58,6 +44,9 @@ mod _native {
     use crate::error::{
         InternalError, InvalidArgumentError, MissingFileError, ResetNeededError, SearoomError,
     };
+    #[cfg(feature = "fault-injection")]
+    #[pymodule_export]
+    use crate::hooks::_panic_for_tests;
     #[pymodule_export]
     use crate::render::PyRenderer;
     #[pymodule_export]
