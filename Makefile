@@ -25,7 +25,10 @@ $(STAMP): pyproject.toml | $(PY)
 
 deps: $(STAMP)
 
+# With the test hooks (cargo feature fault-injection). The module is an abi3 one
+# (_native.abi3.so); a version-tagged one left by an older build would shadow it.
 build: deps
+	rm -f python/searoom/_native.cpython-*.so
 	$(VENV)/bin/maturin develop --release --uv --quiet --features fault-injection
 
 demo: build
