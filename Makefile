@@ -11,7 +11,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 # One interpreter for every cargo invocation, so pyo3 is not rebuilt between them.
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test build deps rust-check py-check bench bench-env bench-render bench-vector fmt clean
+.PHONY: all demo test build deps rust-check py-check wheel-check bench bench-env bench-render bench-vector fmt clean
 
 all: test
 
@@ -43,7 +43,34 @@ py-check: build
 	$(VENV)/bin/ruff check python training tests
 	$(VENV)/bin/pytest -q
 
-test: rust-check py-check
+# The published wheel: built without the test hooks into a temporary folder, installed into a
+# throwaway venv there (gymnasium and numpy through uv's shared cache), one step of an
+# environment from outside the source tree, and no test hook in it. The folder is removed
+# whatever happens.
+wheel-check: deps
+	@tmp=$$(mktemp -d "$${TMPDIR:-/tmp}/searoom-wheel.XXXXXX") && trap 'rm -rf "$$tmp"' EXIT && \
+	$(VENV)/bin/maturin build --release --quiet --out "$$tmp/dist" && \
+	$(UV) venv --quiet --python $(PY) "$$tmp/venv" && \
+	$(UV) pip install --quiet --python "$$tmp/venv/bin/python" "$$tmp"/dist/*.whl && \
+	cd "$$tmp" && "$$tmp/venv/bin/python" -c "$$WHEEL_CHECK" && \
+	echo "wheel-check: $$(basename "$$tmp"/dist/*.whl) installs and steps, without test hooks"
+
+define WHEEL_CHECK
+import gymnasium as gym
+import searoom
+import searoom._native as native
+
+assert "site-packages" in searoom.__file__, searoom.__file__
+env = gym.make("searoom/HeadOn-v0")
+env.reset(seed=0)
+env.step(env.action_space.sample())
+hooks = [h for h in ("_panic_for_tests",) if hasattr(native, h)]
+hooks += [h for h in ("_inject_panic", "_bench_steps") if hasattr(native.Batch, h)]
+assert not hooks, f"test hooks in the published wheel: {hooks}"
+endef
+export WHEEL_CHECK
+
+test: rust-check py-check wheel-check
 
 bench: build
 	cargo bench -p searoom-geometry
