@@ -2,8 +2,8 @@
 //! released while they step. Observations come back as one `(N, obs_len)` float32 array, the
 //! infos already in Gymnasium's vector layout or stable-baselines3's list, built here so that
 //! no Python loop runs over the batch. `step_gym` and `step_sb3` make those objects while the
-//! crew's helpers step (see `infos.rs`); `step`, `gym_infos` and `sb3_infos` are the same
-//! results one call at a time.
+//! batch's worker threads step (see `infos.rs`); `step`, `gym_infos` and `sb3_infos` are the
+//! same results one call at a time.
 
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyUntypedArray,
@@ -25,7 +25,7 @@ use crate::error::{Error, Result, guard};
 use crate::infos::{
     GymInfoSet, ObsArray, Sb3Set, Sb3Tuple, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
 };
-use crate::kept::{Keepable, Pool};
+use crate::reuse::{OutputCache, ReusableOutputs};
 
 fn autoreset_from_name(name: &str) -> Result<Autoreset> {
     match name {
@@ -58,15 +58,17 @@ pub(crate) struct PyBatch {
     state: EnvState,
     /// Scratch of the infos: the environments an info covers.
     mask: Vec<bool>,
-    kept: KeptSets,
+    /// The step outputs kept between calls to be filled again (see `reuse.rs`).
+    caches: OutputCaches,
 }
 
-/// The step results a batch keeps to hand out again (see `kept.rs`).
+/// The step outputs a batch keeps between calls to hand out again, one cache per kind (see
+/// `reuse.rs`).
 #[derive(Default)]
-struct KeptSets {
-    step: Pool<StepSet>,
-    sb3: Pool<Sb3Set>,
-    info: Pool<GymInfoSet>,
+struct OutputCaches {
+    step: OutputCache<StepSet>,
+    sb3: OutputCache<Sb3Set>,
+    info: OutputCache<GymInfoSet>,
 }
 
 #[pymethods]
@@ -111,7 +113,7 @@ impl PyBatch {
                 obs,
                 state: EnvState::default(),
                 mask: Vec::new(),
-                kept: KeptSets::default(),
+                caches: OutputCaches::default(),
             })
         })
     }
@@ -161,8 +163,8 @@ impl PyBatch {
 
     /// Steps every environment; `actions` is a float32/float64 array of shape (N, 2) in
     /// [-1, 1] (continuous) or an integer array of shape (N,) (discrete). Returns (obs,
-    /// rewards float64, terminated, truncated), arrays no one else holds (a kept set filled
-    /// again, or new ones; see `kept.rs`); `gym_infos()` and
+    /// rewards float64, terminated, truncated), arrays no one else holds (a cached set filled
+    /// again, or new ones; see `reuse.rs`); `gym_infos()` and
     /// `sb3_infos()` have the rest.
     fn step<'py>(
         &mut self,
@@ -174,7 +176,7 @@ impl PyBatch {
             let (arrays, ()) = self.step_into(
                 py,
                 actions,
-                |kept| &mut kept.step,
+                |caches| &mut caches.step,
                 || Ok(StepSet::make(py, n, d)),
                 |set| set.hand_out(py),
                 |_, _| Ok(()),
@@ -185,7 +187,7 @@ impl PyBatch {
 
     /// One step for Gymnasium's `VectorEnv.step`: `(obs, rewards, terminated, truncated,
     /// infos, final_info)` as `step()` and `gym_infos()` give them, the info dicts copied (and
-    /// new arrays made, when no kept set is free) while the crew's helpers step.
+    /// new arrays made, when no cached set is free) while the worker threads step.
     #[allow(clippy::type_complexity)]
     fn step_gym<'py>(
         &mut self,
@@ -204,11 +206,11 @@ impl PyBatch {
             let (arrays, info) = self.step_into(
                 py,
                 actions,
-                |kept| &mut kept.step,
+                |caches| &mut caches.step,
                 || Ok(StepSet::make(py, n, d)),
                 |set| set.hand_out(py),
-                |py, kept| {
-                    GymInfoSet::hand_out(kept.info.take(py, || GymInfoSet::make(py, n))?, py)
+                |py, caches| {
+                    GymInfoSet::hand_out(caches.info.take(py, || GymInfoSet::make(py, n))?, py)
                 },
             )?;
             let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch)?;
@@ -229,7 +231,7 @@ impl PyBatch {
             let (arrays, infos) = self.step_into(
                 py,
                 actions,
-                |kept| &mut kept.sb3,
+                |caches| &mut caches.sb3,
                 || Ok(Sb3Set::make(py, n, d)),
                 |set| set.hand_out(py),
                 |py, _| prepare_sb3(py, n),
@@ -250,7 +252,7 @@ impl PyBatch {
     ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
         guard(|| {
             let n = self.batch.num_envs();
-            let info = self.kept.info.take(py, || GymInfoSet::make(py, n))?;
+            let info = self.caches.info.take(py, || GymInfoSet::make(py, n))?;
             gym_infos(
                 py,
                 &self.batch,
@@ -399,28 +401,28 @@ impl PyBatch {
         index.within("index", 0, self.batch.num_envs() - 1)
     }
 
-    /// A step whose observations go straight into the array it returns when a kept set of
-    /// `pool` is free (`hand_out` gives its arrays); otherwise into the batch's buffer, while
-    /// a new set is made during the step (`make`, its cost overlapping the helpers' work) and
+    /// A step whose observations go straight into the array it returns when a set of `cache`
+    /// is free (`hand_out` gives its arrays); otherwise into the batch's buffer, while a new
+    /// set is made during the step (`make`, its cost overlapping the worker threads') and
     /// the rows copied in after. `prepare` makes the step's other objects during the step.
     #[allow(clippy::too_many_arguments)]
-    fn step_into<'py, S: Keepable, A: ObsArray<'py>, T>(
+    fn step_into<'py, S: ReusableOutputs, A: ObsArray<'py>, T>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-        pool: impl Fn(&mut KeptSets) -> &mut Pool<S>,
+        cache: impl Fn(&mut OutputCaches) -> &mut OutputCache<S>,
         make: impl FnOnce() -> Result<S>,
         hand_out: impl Fn(&S) -> A,
-        prepare: impl FnOnce(Python<'py>, &mut KeptSets) -> Result<T>,
+        prepare: impl FnOnce(Python<'py>, &mut OutputCaches) -> Result<T>,
     ) -> Result<(A, T)> {
-        if let Some(i) = pool(&mut self.kept).free(py) {
-            let arrays = hand_out(pool(&mut self.kept).kept(i));
+        if let Some(i) = cache(&mut self.caches).free_set(py) {
+            let arrays = hand_out(cache(&mut self.caches).set(i));
             let prepared = self.run_step(py, actions, Some(arrays.obs()), prepare)?;
             return Ok((arrays, prepared));
         }
-        let (arrays, prepared) = self.run_step(py, actions, None, |py, kept| {
-            let arrays = hand_out(pool(kept).make(py, make)?.get());
-            Ok((arrays, prepare(py, kept)?))
+        let (arrays, prepared) = self.run_step(py, actions, None, |py, caches| {
+            let arrays = hand_out(cache(caches).make(py, make)?.get());
+            Ok((arrays, prepare(py, caches)?))
         })?;
         arrays
             .obs()
@@ -432,7 +434,7 @@ impl PyBatch {
 
     /// Reads `actions`, starts a step that writes its observations into `obs` (an
     /// `(N, obs_len)` array no one else holds) or, given none, into the batch's buffer, runs
-    /// `prepare` with the GIL while the crew's helpers step (the other objects the step
+    /// `prepare` with the GIL while the worker threads step (the other objects the step
     /// returns), then joins the step with the GIL released. The step's error comes first, then
     /// `prepare`'s (a step that ran but whose objects could not be made: the batch has moved
     /// on).
@@ -441,7 +443,7 @@ impl PyBatch {
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
         obs: Option<&Bound<'py, PyArray2<f32>>>,
-        prepare: impl FnOnce(Python<'py>, &mut KeptSets) -> Result<T>,
+        prepare: impl FnOnce(Python<'py>, &mut OutputCaches) -> Result<T>,
     ) -> Result<T> {
         read_actions(actions, self.batch.action_kind(), &mut self.actions)?;
         let mut rows = obs.map(|o| o.readwrite());
@@ -449,7 +451,7 @@ impl PyBatch {
             batch,
             obs: buffer,
             actions,
-            kept,
+            caches,
             ..
         } = self;
         let out = match rows.as_mut() {
@@ -459,7 +461,7 @@ impl PyBatch {
         let (prepared, joined) = batch.step_overlapped(
             actions,
             out,
-            || prepare(py, kept),
+            || prepare(py, caches),
             |join| py.detach(|| guard(|| Ok(join()?))),
         )?;
         joined?;

@@ -1,6 +1,7 @@
 //! The step results of a batch as Python objects, in two phases: with the GIL, while the
-//! crew's helpers are already stepping, a step takes a set of arrays from the batch's pools
-//! (a kept one that no one else holds, or a new one, see `kept.rs`) and copies the infos'
+//! batch's worker threads are already stepping, a step takes a set of arrays from the batch's
+//! output caches (a cached one that no one else holds, or a new one, see `reuse.rs`) and
+//! copies the infos'
 //! dict templates; once the step is done, `fill` copies the batch's columns into the arrays.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
@@ -11,10 +12,10 @@ use pyo3::types::{PyDict, PyList, PyString};
 use searoom_sim::{Batch, CountColumn, FlagColumn, FloatColumn, OutcomeColumns, RewardTerms};
 
 use crate::error::Result;
-use crate::kept::{Keepable, Taken};
+use crate::reuse::{ReusableOutputs, Taken};
 
-/// The arrays of a step tuple, kept by a batch's [`Pool`](crate::kept::Pool): observations
-/// `(N, obs_len)`, rewards, terminated, truncated.
+/// The arrays of a step tuple, kept by a batch's [`OutputCache`](crate::reuse::OutputCache):
+/// observations `(N, obs_len)`, rewards, terminated, truncated.
 pub(crate) struct StepSet {
     obs: Py<PyArray2<f32>>,
     rewards: Py<PyArray1<f64>>,
@@ -44,7 +45,7 @@ impl StepSet {
     }
 }
 
-impl Keepable for StepSet {
+impl ReusableOutputs for StepSet {
     fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
         vec![
             self.obs.clone_ref(py).into_any(),
@@ -106,8 +107,9 @@ impl<'py> StepArrays<'py> {
     }
 }
 
-/// The arrays of stable-baselines3's step, kept by a batch's [`Pool`](crate::kept::Pool):
-/// observations, float32 rewards, dones (the info list is new every step).
+/// The arrays of stable-baselines3's step, kept by a batch's
+/// [`OutputCache`](crate::reuse::OutputCache): observations, float32 rewards, dones (the info
+/// list is new every step).
 pub(crate) struct Sb3Set {
     obs: Py<PyArray2<f32>>,
     rewards: Py<PyArray1<f32>>,
@@ -134,7 +136,7 @@ impl Sb3Set {
     }
 }
 
-impl Keepable for Sb3Set {
+impl ReusableOutputs for Sb3Set {
     fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
         vec![
             self.obs.clone_ref(py).into_any(),
@@ -203,8 +205,8 @@ fn term_keys(py: Python<'_>) -> &'static TermKeys {
 
 /// The single environment's info keys batched over N environments (Gymnasium's vector
 /// layout: a dict of arrays, each key with a `_key` mask; nested dicts likewise), kept by a
-/// batch's [`Pool`]. The arrays of one dtype are rows of one block, so that filling them is a
-/// few copies; the masks of one info are one read-only view of `mask_owner`. The dicts are
+/// batch's [`OutputCache`](crate::reuse::OutputCache). The arrays of one dtype are rows of one
+/// block, so that filling them is a few copies; the masks of one info are one read-only view of `mask_owner`. The dicts are
 /// templates: each step hands out copies of them (a caller may add keys to its infos).
 pub(crate) struct GymInfoSet {
     template: Py<PyDict>,
@@ -328,11 +330,11 @@ impl GymInfoSet {
         })
     }
 
-    /// This step's dicts and the arrays to fill: copies of a kept set's templates, a set
-    /// not kept's own dicts.
+    /// This step's dicts and the arrays to fill: copies of a cached set's templates, a
+    /// fresh set's own dicts.
     pub(crate) fn hand_out<'py>(taken: Taken<'_, Self>, py: Python<'py>) -> Result<GymInfo<'py>> {
         let set = taken.get();
-        let dict = if matches!(taken, Taken::Kept(_)) {
+        let dict = if matches!(taken, Taken::Cached(_)) {
             let dict = set.template.bind(py).copy()?;
             for (key, sub) in &set.nested {
                 dict.set_item(key.bind(py), sub.bind(py).copy()?)?;
@@ -353,7 +355,7 @@ impl GymInfoSet {
     }
 }
 
-impl Keepable for GymInfoSet {
+impl ReusableOutputs for GymInfoSet {
     /// The arrays the dicts hold, each once (the mask is under every `_key`), and the blocks
     /// and mask they are views of (a caller reaches those through `.base`).
     fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
@@ -487,8 +489,8 @@ pub(crate) fn gym_infos<'py>(
     Ok((infos, final_info))
 }
 
-/// stable-baselines3's info list over N environments: N empty dicts, made while the crew
-/// steps; `fill_sb3` adds the keys of the environments that ended.
+/// stable-baselines3's info list over N environments: N empty dicts, made while the worker
+/// threads step; `fill_sb3` adds the keys of the environments that ended.
 pub(crate) fn prepare_sb3(py: Python<'_>, n: usize) -> Result<Bound<'_, PyList>> {
     Ok(PyList::new(py, (0..n).map(|_| PyDict::new(py)))?)
 }

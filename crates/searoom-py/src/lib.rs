@@ -16,8 +16,8 @@ mod error;
 #[cfg(feature = "fault-injection")]
 mod hooks;
 mod infos;
-mod kept;
 mod render;
+mod reuse;
 mod safety;
 mod select;
 mod vcs;

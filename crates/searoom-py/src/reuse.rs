@@ -1,7 +1,8 @@
-//! Step results kept to be handed out again. A step returns some sixty numpy arrays and dicts;
-//! making them costs more than stepping a dozen environments (about 9 us against a 19 us step
-//! at N = 16, 8 ships and HIVO). A batch keeps the last two sets it handed out, and a later
-//! step fills a set again instead of making a new one, but only when no one else can see it:
+//! Step outputs a batch keeps between calls to hand out again. A step returns some sixty numpy
+//! arrays and dicts, and making them costs more than stepping a dozen environments (the vector
+//! benchmark, `make bench-vector`, measures both). A batch keeps the last two sets it handed
+//! out, and a later step fills a set again instead of making a new one, but only when no one
+//! else can see it:
 //! every object is back to the references the set itself holds, has no weak references, and
 //! its array header (data, shape, strides, dtype, flags) is as it was made. A caller that keeps
 //! a step's arrays (a rollout buffer, `VecNormalize`'s last observations, a view of one of
@@ -11,15 +12,16 @@ use numpy::npyffi::PyArrayObject;
 use numpy::{PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-/// The sets a batch keeps of one kind: the set handed out by the last step is still held by
-/// the caller's variables while the next step runs; the one before is usually free.
-const KEPT_SETS: usize = 2;
+/// Sets an [`OutputCache`] keeps: the set handed out by the last step is still held by the
+/// caller's variables while the next step runs; the one before is usually free.
+const CACHED_SETS: usize = 2;
 
-/// Steps in a row that found no kept set free, after which new sets are handed out without
-/// being kept (a caller that keeps every step's results, e.g. in a list, would otherwise pay
-/// for marking and copying sets never filled again); one in [`RETRY_EVERY`] is kept still, so
-/// that a caller who stops holding them gets kept sets back.
+/// Steps in a row that found no cached set free, after which new sets are handed out without
+/// being cached (a caller that keeps every step's results, e.g. in a list, would otherwise pay
+/// for marking and copying sets never filled again).
 const MISSES_BEFORE_FRESH: u32 = 4;
+/// Past [`MISSES_BEFORE_FRESH`], one new set in this many is cached still, so that a caller
+/// who stops holding them gets cached sets back.
 const RETRY_EVERY: u32 = 32;
 
 /// What tells that an array is as the set made it.
@@ -34,7 +36,7 @@ struct Header {
     weak_refs: bool,
 }
 
-/// An array's header (the first two dimensions and strides suffice: every kept array has at
+/// An array's header (the first two dimensions and strides suffice: every cached array has at
 /// most two, and `nd` tells if that changed).
 #[allow(unsafe_code)]
 fn header(array: &Bound<'_, PyUntypedArray>) -> Header {
@@ -65,7 +67,7 @@ fn refs(object: &Bound<'_, PyAny>) -> isize {
     unsafe { pyo3::ffi::Py_REFCNT(object.as_ptr()) }
 }
 
-/// One object of a kept set, as it was when the set was made.
+/// One object of a cached set, as it was when the set was made.
 struct Mark {
     object: Py<PyAny>,
     refs: isize,
@@ -73,12 +75,12 @@ struct Mark {
 }
 
 /// A set of step objects (`T` holds them) and the marks that tell when it is free.
-struct Kept<T> {
+struct CachedSet<T> {
     value: T,
     marks: Vec<Mark>,
 }
 
-impl<T> Kept<T> {
+impl<T> CachedSet<T> {
     fn is_free(&self, py: Python<'_>) -> bool {
         self.marks.iter().all(|m| {
             let o = m.object.bind(py);
@@ -89,36 +91,36 @@ impl<T> Kept<T> {
     }
 }
 
-/// A kind of step objects that a [`Pool`] keeps.
-pub(crate) trait Keepable {
+/// A set of step outputs that an [`OutputCache`] can keep and hand out again.
+pub(crate) trait ReusableOutputs {
     /// Every object of the set that the caller can reach (arrays and dicts it hands out,
     /// directly or through copies of templates).
     fn objects(&self, py: Python<'_>) -> Vec<Py<PyAny>>;
 }
 
-/// The kept sets of one kind (see the module docs).
-pub(crate) struct Pool<T> {
-    kept: Vec<Kept<T>>,
+/// The cached sets of one kind of step outputs (see the module docs).
+pub(crate) struct OutputCache<T> {
+    sets: Vec<CachedSet<T>>,
     /// The set a new one replaces when all are held.
     oldest: usize,
-    /// Steps in a row that found no kept set free.
+    /// Steps in a row that found no cached set free.
     misses: u32,
 }
 
-impl<T> Default for Pool<T> {
+impl<T> Default for OutputCache<T> {
     fn default() -> Self {
         Self {
-            kept: Vec::new(),
+            sets: Vec::new(),
             oldest: 0,
             misses: 0,
         }
     }
 }
 
-/// A set taken from a [`Pool`]: a kept one (free, or new and kept from now on) or a new one
-/// that is not kept.
+/// A set taken from an [`OutputCache`]: a cached one (free, or new and cached from now on) or a
+/// new one that is not cached.
 pub(crate) enum Taken<'a, T> {
-    Kept(&'a T),
+    Cached(&'a T),
     Fresh(T),
 }
 
@@ -126,38 +128,38 @@ impl<T> Taken<'_, T> {
     /// The set.
     pub(crate) fn get(&self) -> &T {
         match self {
-            Self::Kept(t) => t,
+            Self::Cached(t) => t,
             Self::Fresh(t) => t,
         }
     }
 }
 
-impl<T: Keepable> Pool<T> {
-    /// A free kept set, or a new one made by `make` (see [`Pool::make`]).
+impl<T: ReusableOutputs> OutputCache<T> {
+    /// A free cached set, or a new one made by `make` (see [`OutputCache::make`]).
     pub(crate) fn take(
         &mut self,
         py: Python<'_>,
         make: impl FnOnce() -> crate::error::Result<T>,
     ) -> crate::error::Result<Taken<'_, T>> {
-        match self.free(py) {
-            Some(i) => Ok(Taken::Kept(self.kept(i))),
+        match self.free_set(py) {
+            Some(i) => Ok(Taken::Cached(self.set(i))),
             None => self.make(py, make),
         }
     }
 
-    /// The index of a free kept set, if there is one (for [`Pool::kept`]).
-    pub(crate) fn free(&mut self, py: Python<'_>) -> Option<usize> {
-        let i = self.kept.iter().position(|k| k.is_free(py))?;
+    /// The index of a free cached set, if there is one (for [`OutputCache::set`]).
+    pub(crate) fn free_set(&mut self, py: Python<'_>) -> Option<usize> {
+        let i = self.sets.iter().position(|k| k.is_free(py))?;
         self.misses = 0;
         Some(i)
     }
 
-    /// Kept set `i`.
-    pub(crate) fn kept(&self, i: usize) -> &T {
-        &self.kept[i].value
+    /// Cached set `i`.
+    pub(crate) fn set(&self, i: usize) -> &T {
+        &self.sets[i].value
     }
 
-    /// A new set made by `make` when none is free: kept in place of the oldest, unless the
+    /// A new set made by `make` when none is free: cached in place of the oldest, unless the
     /// last steps found none free either (see [`MISSES_BEFORE_FRESH`]).
     pub(crate) fn make(
         &mut self,
@@ -182,16 +184,16 @@ impl<T: Keepable> Pool<T> {
         for m in &mut marks {
             m.refs = refs(m.object.bind(py));
         }
-        let kept = Kept { value, marks };
-        let i = if self.kept.len() < KEPT_SETS {
-            self.kept.push(kept);
-            self.kept.len() - 1
+        let set = CachedSet { value, marks };
+        let i = if self.sets.len() < CACHED_SETS {
+            self.sets.push(set);
+            self.sets.len() - 1
         } else {
             let i = self.oldest;
-            self.kept[i] = kept;
-            self.oldest = (i + 1) % KEPT_SETS;
+            self.sets[i] = set;
+            self.oldest = (i + 1) % CACHED_SETS;
             i
         };
-        Ok(Taken::Kept(&self.kept[i].value))
+        Ok(Taken::Cached(&self.sets[i].value))
     }
 }
