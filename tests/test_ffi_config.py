@@ -99,6 +99,15 @@ def test_values_keep_their_json_types():
             SearoomEnv("head_on", **kwargs)
 
 
+def test_integers_beyond_64_bits_are_floats_as_json_read_them():
+    with pytest.raises(InvalidArgumentError, match="1e6 s") as e:
+        SearoomEnv("head_on", shield_config={"rule17": {"tcpa": 2**70}})
+    assert e.value.path == "shield.rule17.tcpa"
+    with pytest.raises(InvalidArgumentError, match="NaN or infinite") as e:
+        SearoomEnv("head_on", shield_config={"rule17": {"tcpa": 10**400}})
+    assert e.value.path == "shield.rule17.tcpa"
+
+
 def test_documents_come_back_as_dicts_and_lists():
     s = generate_scenario("head_on", 1)
     assert isinstance(s, dict)

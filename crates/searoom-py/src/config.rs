@@ -70,8 +70,9 @@ fn join(what: &str, path: &str) -> String {
 }
 
 /// `obj` rebuilt of the plain types pythonize maps the JSON way: numpy scalars as the Python
-/// values they hold, tuples and other sequences as lists, mappings as dicts with str keys;
-/// NaN and infinities, and values of any other type, refused naming their path.
+/// values they hold, tuples as lists, mappings as dicts with str keys, integers beyond 64 bits
+/// as the nearest float (as JSON read them); NaN and infinities (an integer beyond any float
+/// too), and values of any other type, refused naming their path.
 fn plain<'py>(obj: &Bound<'py, PyAny>, path: &str, depth: usize) -> Result<Bound<'py, PyAny>> {
     let py = obj.py();
     if depth > MAX_DEPTH {
@@ -80,12 +81,21 @@ fn plain<'py>(obj: &Bound<'py, PyAny>, path: &str, depth: usize) -> Result<Bound
             format!("{path}: nested more than {MAX_DEPTH} levels deep"),
         ));
     }
-    if obj.is_none()
-        || obj.is_instance_of::<PyBool>()
-        || obj.is_instance_of::<PyInt>()
-        || obj.is_instance_of::<PyString>()
-    {
+    if obj.is_none() || obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() {
         return Ok(obj.clone());
+    }
+    if obj.is_instance_of::<PyInt>() {
+        if obj.extract::<i64>().is_ok() || obj.extract::<u64>().is_ok() {
+            return Ok(obj.clone());
+        }
+        // An integer beyond 64 bits is the nearest float, as JSON read it.
+        return match obj.extract::<f64>() {
+            Ok(x) => Ok(PyFloat::new(py, x).into_any()),
+            Err(_) => Err(Error::field(
+                path.to_owned(),
+                format!("`{path}` is NaN or infinite; it must be finite"),
+            )),
+        };
     }
     if let Ok(f) = obj.cast::<PyFloat>() {
         if !f.value().is_finite() {
