@@ -46,6 +46,20 @@ def test_the_rejected_field_is_the_path(kwargs, path):
     assert e.value.path == path
 
 
+def test_errors_the_python_layer_raises_on_documents_have_paths_too():
+    with pytest.raises(InvalidArgumentError) as e:
+        SearoomEnv("head_on", shield_config={"mode": "vo"})
+    assert e.value.path == "shield_config.mode"
+    with pytest.raises(InvalidArgumentError) as e:
+        SearoomEnv("head_on", family_params=[1])
+    assert e.value.path == "family_params"
+    deep: dict = {}
+    deep["self"] = deep
+    with pytest.raises(InvalidArgumentError) as e:
+        SearoomEnv("head_on", reward_weights=deep)
+    assert e.value.path == "reward_weights"
+
+
 def test_errors_that_name_no_field_have_no_path():
     with pytest.raises(InvalidArgumentError) as e:
         SearoomEnv("head_on", shield="vo2")

@@ -502,6 +502,13 @@ MAX_NESTING = 64
 input is refused before anything recurses through it."""
 
 
+def _field_error(path: str, message: str) -> InvalidArgumentError:
+    """InvalidArgumentError with `path` as its field path (as the native errors have)."""
+    error = InvalidArgumentError(message)
+    error.path = path
+    return error
+
+
 def _check_nesting(name: str, value: Any) -> None:
     """InvalidArgumentError naming `name` if `value` nests dicts/lists beyond MAX_NESTING
     (walked without recursion, so any depth is answered, a cycle too)."""
@@ -515,7 +522,7 @@ def _check_nesting(name: str, value: Any) -> None:
         else:
             continue
         if depth >= MAX_NESTING:
-            raise InvalidArgumentError(f"{name}: nested more than {MAX_NESTING} levels deep")
+            raise _field_error(name, f"{name}: nested more than {MAX_NESTING} levels deep")
         stack.extend((child, depth + 1) for child in children)
 
 
@@ -525,8 +532,8 @@ def _mapping(name: str, value: Any, nesting: bool = True) -> dict[str, Any]:
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise InvalidArgumentError(
-            f"{name}={value!r:.80}: expected a dict (or None), got {type(value).__name__}"
+        raise _field_error(
+            name, f"{name}={value!r:.80}: expected a dict (or None), got {type(value).__name__}"
         )
     if nesting:
         _check_nesting(name, value)
@@ -607,8 +614,9 @@ def native_config(
     ):
         if field in given:
             name = "shield_config" if given is shield_cfg else "family_params"
-            raise InvalidArgumentError(
-                f"{name}[{field!r}]: set it with the argument {argument}= instead"
+            raise _field_error(
+                f"{name}.{field}",
+                f"{name}[{field!r}]: set it with the argument {argument}= instead",
             )
     shield_cfg.update(
         mode=shield, horizon=shield_horizon, inflation=inflation, colreg=colreg_constraints
