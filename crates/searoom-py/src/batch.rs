@@ -2,8 +2,8 @@
 //! released while they step. Observations come back as one `(N, obs_len)` float32 array, the
 //! infos already in Gymnasium's vector layout or stable-baselines3's list, built here so that
 //! no Python loop runs over the batch. `step_gym` and `step_sb3` make those objects while the
-//! crew's helpers step (see `infos.rs`); `step`, `gym_infos` and `sb3_infos` are the same
-//! results one call at a time.
+//! batch's worker threads step (see `infos.rs`); `step`, `gym_infos` and `sb3_infos` are the
+//! same results one call at a time.
 
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray1, PyUntypedArray,
@@ -12,21 +12,20 @@ use numpy::{
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rand::rngs::Xoshiro256PlusPlus;
-use rand::{RngExt, SeedableRng};
 use searoom_sim::{
     Action, ActionKind, Autoreset, Batch, DISCRETE_ACTIONS, EnvConfig, EnvState, FamilyParams,
     ScenarioSource, ShieldConfig,
     batch::{MAX_ENVS, MAX_THREADS},
 };
 
+use crate::config::from_py;
 use crate::convert::{IntArg, describe};
-use crate::env::{from_json, state_dict};
+use crate::env::{scenario_source, state_dict};
 use crate::error::{Error, Result, guard};
 use crate::infos::{
     GymInfoSet, ObsArray, Sb3Set, Sb3Tuple, StepSet, StepTuple, fill_sb3, gym_infos, prepare_sb3,
 };
-use crate::kept::{Keepable, Pool};
+use crate::reuse::{OutputCache, ReusableOutputs};
 
 fn autoreset_from_name(name: &str) -> Result<Autoreset> {
     match name {
@@ -48,7 +47,7 @@ fn autoreset_name(mode: Autoreset) -> &'static str {
 }
 
 /// N shielded environments of one configuration and scenario source, stepped together
-/// (configuration as for `Env`; `scenario` a family name, a scenario JSON object as text, or a
+/// (configuration as for `Env`; `scenario` a family name, a scenario dict or JSON text, or a
 /// file path; `autoreset` "next_step", "same_step" or "disabled"; `threads=0` one per core).
 #[pyclass(name = "Batch", module = "searoom._native")]
 pub(crate) struct PyBatch {
@@ -59,41 +58,47 @@ pub(crate) struct PyBatch {
     state: EnvState,
     /// Scratch of the infos: the environments an info covers.
     mask: Vec<bool>,
-    kept: KeptSets,
+    /// The step outputs kept between calls to be filled again (see `reuse.rs`).
+    caches: OutputCaches,
 }
 
-/// The step results a batch keeps to hand out again (see `kept.rs`).
+/// The step outputs a batch keeps between calls to hand out again, one cache per kind (see
+/// `reuse.rs`).
 #[derive(Default)]
-struct KeptSets {
-    step: Pool<StepSet>,
-    sb3: Pool<Sb3Set>,
-    info: Pool<GymInfoSet>,
+struct OutputCaches {
+    step: OutputCache<StepSet>,
+    sb3: OutputCache<Sb3Set>,
+    info: OutputCache<GymInfoSet>,
 }
 
 #[pymethods]
 impl PyBatch {
     #[new]
     #[pyo3(
-        signature = (num_envs, config = "{}", shield = "{}", params = "{}", scenario = "head_on", autoreset = "next_step", threads = IntArg::new(0)),
-        text_signature = "(num_envs, config='{}', shield='{}', params='{}', scenario='head_on', autoreset='next_step', threads=0)"
+        signature = (num_envs, config = None, shield = None, params = None, scenario = None, autoreset = "next_step", threads = IntArg::new(0)),
+        text_signature = "(num_envs, config=None, shield=None, params=None, scenario='head_on', autoreset='next_step', threads=0)"
     )]
+    #[allow(clippy::too_many_arguments)] // the Python constructor's arguments
     fn new(
         num_envs: IntArg,
-        config: &str,
-        shield: &str,
-        params: &str,
-        scenario: &str,
+        config: Option<&Bound<'_, PyAny>>,
+        shield: Option<&Bound<'_, PyAny>>,
+        params: Option<&Bound<'_, PyAny>>,
+        scenario: Option<&Bound<'_, PyAny>>,
         autoreset: &str,
         threads: IntArg,
     ) -> Result<Self> {
         guard(|| {
             let num_envs = num_envs.within("num_envs", 1, MAX_ENVS)?;
             let threads = threads.within("threads", 0, MAX_THREADS)?;
-            let config: EnvConfig = from_json("config", config)?;
-            let shield: ShieldConfig = from_json("shield", shield)?;
-            let params: FamilyParams = from_json("params", params)?;
+            let config: EnvConfig = from_py("config", config)?;
+            let shield: ShieldConfig = from_py("shield", shield)?;
+            let params: FamilyParams = from_py("params", params)?;
             params.validate()?;
-            let source = ScenarioSource::parse(scenario, &params)?;
+            let source = match scenario {
+                Some(scenario) => scenario_source(scenario, &params)?,
+                None => ScenarioSource::parse("head_on", &params)?,
+            };
             let mode = autoreset_from_name(autoreset)?;
             let batch = Batch::new(num_envs, config, shield, source, mode, threads)?;
             let obs = vec![0.0; num_envs * batch.observation_len()];
@@ -108,7 +113,7 @@ impl PyBatch {
                 obs,
                 state: EnvState::default(),
                 mask: Vec::new(),
-                kept: KeptSets::default(),
+                caches: OutputCaches::default(),
             })
         })
     }
@@ -146,10 +151,11 @@ impl PyBatch {
         })
     }
 
-    /// Replaces the scenario source (a family name, JSON text or a path) from the next reset.
-    fn set_scenario(&mut self, scenario: &str) -> Result<()> {
+    /// Replaces the scenario source (a family name, a scenario dict or JSON text, or a path)
+    /// from the next reset.
+    fn set_scenario(&mut self, scenario: &Bound<'_, PyAny>) -> Result<()> {
         guard(|| {
-            let source = ScenarioSource::parse(scenario, &self.params)?;
+            let source = scenario_source(scenario, &self.params)?;
             self.batch.set_source(source);
             Ok(())
         })
@@ -157,8 +163,8 @@ impl PyBatch {
 
     /// Steps every environment; `actions` is a float32/float64 array of shape (N, 2) in
     /// [-1, 1] (continuous) or an integer array of shape (N,) (discrete). Returns (obs,
-    /// rewards float64, terminated, truncated), arrays no one else holds (a kept set filled
-    /// again, or new ones; see `kept.rs`); `gym_infos()` and
+    /// rewards float64, terminated, truncated), arrays no one else holds (a cached set filled
+    /// again, or new ones; see `reuse.rs`); `gym_infos()` and
     /// `sb3_infos()` have the rest.
     fn step<'py>(
         &mut self,
@@ -170,7 +176,7 @@ impl PyBatch {
             let (arrays, ()) = self.step_into(
                 py,
                 actions,
-                |kept| &mut kept.step,
+                |caches| &mut caches.step,
                 || Ok(StepSet::make(py, n, d)),
                 |set| set.hand_out(py),
                 |_, _| Ok(()),
@@ -181,7 +187,7 @@ impl PyBatch {
 
     /// One step for Gymnasium's `VectorEnv.step`: `(obs, rewards, terminated, truncated,
     /// infos, final_info)` as `step()` and `gym_infos()` give them, the info dicts copied (and
-    /// new arrays made, when no kept set is free) while the crew's helpers step.
+    /// new arrays made, when no cached set is free) while the worker threads step.
     #[allow(clippy::type_complexity)]
     fn step_gym<'py>(
         &mut self,
@@ -200,11 +206,11 @@ impl PyBatch {
             let (arrays, info) = self.step_into(
                 py,
                 actions,
-                |kept| &mut kept.step,
+                |caches| &mut caches.step,
                 || Ok(StepSet::make(py, n, d)),
                 |set| set.hand_out(py),
-                |py, kept| {
-                    GymInfoSet::hand_out(kept.info.take(py, || GymInfoSet::make(py, n))?, py)
+                |py, caches| {
+                    GymInfoSet::hand_out(caches.info.take(py, || GymInfoSet::make(py, n))?, py)
                 },
             )?;
             let (obs, rewards, terminated, truncated) = arrays.fill(&self.batch)?;
@@ -225,7 +231,7 @@ impl PyBatch {
             let (arrays, infos) = self.step_into(
                 py,
                 actions,
-                |kept| &mut kept.sb3,
+                |caches| &mut caches.sb3,
                 || Ok(Sb3Set::make(py, n, d)),
                 |set| set.hand_out(py),
                 |py, _| prepare_sb3(py, n),
@@ -246,7 +252,7 @@ impl PyBatch {
     ) -> Result<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
         guard(|| {
             let n = self.batch.num_envs();
-            let info = self.kept.info.take(py, || GymInfoSet::make(py, n))?;
+            let info = self.caches.info.take(py, || GymInfoSet::make(py, n))?;
             gym_infos(
                 py,
                 &self.batch,
@@ -349,36 +355,22 @@ impl PyBatch {
         })
     }
 
-    /// Benchmarks: `steps` batch steps with uniform random actions drawn in Rust (a pool of 64
-    /// action sets from `seed`), the GIL released, nothing returned to Python; the seconds it
-    /// took. The pure-Rust reference for the cost of the Python boundary.
+    /// Benchmarks (fault-injection builds only): `steps` batch steps with uniform random
+    /// actions drawn in Rust (64 action sets from `seed`, taken in turn), the GIL released,
+    /// nothing returned to Python; the seconds it took. The pure-Rust reference for the cost
+    /// of the Python boundary.
+    #[cfg(feature = "fault-injection")]
     fn _bench_steps(&mut self, py: Python<'_>, steps: IntArg, seed: u64) -> Result<f64> {
         guard(|| {
             let steps = steps.within("steps", 0, i64::MAX as usize)?;
             let n = self.batch.num_envs();
-            let kind = self.batch.action_kind();
-            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-            let pool: Vec<Vec<Action>> = (0..64)
-                .map(|_| {
-                    (0..n)
-                        .map(|_| match kind {
-                            ActionKind::Continuous => Action::Continuous([
-                                rng.random_range(-1.0..=1.0),
-                                rng.random_range(-1.0..=1.0),
-                            ]),
-                            ActionKind::Discrete => {
-                                Action::Discrete(rng.random_range(0..DISCRETE_ACTIONS.len()))
-                            }
-                        })
-                        .collect()
-                })
-                .collect();
+            let sets = crate::hooks::random_action_sets(self.batch.action_kind(), n, 64, seed);
             let Self { batch, obs, .. } = self;
             py.detach(|| {
                 guard(|| {
                     let start = std::time::Instant::now();
                     for k in 0..steps {
-                        batch.step(&pool[k % pool.len()], obs)?;
+                        batch.step(&sets[k % sets.len()], obs)?;
                     }
                     Ok(start.elapsed().as_secs_f64())
                 })
@@ -386,7 +378,9 @@ impl PyBatch {
         })
     }
 
-    /// Tests only: the next step of environment `index` panics inside the (detached) step.
+    /// Tests only (fault-injection builds): the next step of environment `index` panics
+    /// inside the (detached) step.
+    #[cfg(feature = "fault-injection")]
     fn _inject_panic(&mut self, index: usize) {
         self.batch.inject_panic(index);
     }
@@ -407,28 +401,28 @@ impl PyBatch {
         index.within("index", 0, self.batch.num_envs() - 1)
     }
 
-    /// A step whose observations go straight into the array it returns when a kept set of
-    /// `pool` is free (`hand_out` gives its arrays); otherwise into the batch's buffer, while
-    /// a new set is made during the step (`make`, its cost overlapping the helpers' work) and
+    /// A step whose observations go straight into the array it returns when a set of `cache`
+    /// is free (`hand_out` gives its arrays); otherwise into the batch's buffer, while a new
+    /// set is made during the step (`make`, its cost overlapping the worker threads') and
     /// the rows copied in after. `prepare` makes the step's other objects during the step.
     #[allow(clippy::too_many_arguments)]
-    fn step_into<'py, S: Keepable, A: ObsArray<'py>, T>(
+    fn step_into<'py, S: ReusableOutputs, A: ObsArray<'py>, T>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-        pool: impl Fn(&mut KeptSets) -> &mut Pool<S>,
+        cache: impl Fn(&mut OutputCaches) -> &mut OutputCache<S>,
         make: impl FnOnce() -> Result<S>,
         hand_out: impl Fn(&S) -> A,
-        prepare: impl FnOnce(Python<'py>, &mut KeptSets) -> Result<T>,
+        prepare: impl FnOnce(Python<'py>, &mut OutputCaches) -> Result<T>,
     ) -> Result<(A, T)> {
-        if let Some(i) = pool(&mut self.kept).free(py) {
-            let arrays = hand_out(pool(&mut self.kept).kept(i));
+        if let Some(i) = cache(&mut self.caches).free_set(py) {
+            let arrays = hand_out(cache(&mut self.caches).set(i));
             let prepared = self.run_step(py, actions, Some(arrays.obs()), prepare)?;
             return Ok((arrays, prepared));
         }
-        let (arrays, prepared) = self.run_step(py, actions, None, |py, kept| {
-            let arrays = hand_out(pool(kept).make(py, make)?.get());
-            Ok((arrays, prepare(py, kept)?))
+        let (arrays, prepared) = self.run_step(py, actions, None, |py, caches| {
+            let arrays = hand_out(cache(caches).make(py, make)?.get());
+            Ok((arrays, prepare(py, caches)?))
         })?;
         arrays
             .obs()
@@ -440,7 +434,7 @@ impl PyBatch {
 
     /// Reads `actions`, starts a step that writes its observations into `obs` (an
     /// `(N, obs_len)` array no one else holds) or, given none, into the batch's buffer, runs
-    /// `prepare` with the GIL while the crew's helpers step (the other objects the step
+    /// `prepare` with the GIL while the worker threads step (the other objects the step
     /// returns), then joins the step with the GIL released. The step's error comes first, then
     /// `prepare`'s (a step that ran but whose objects could not be made: the batch has moved
     /// on).
@@ -449,7 +443,7 @@ impl PyBatch {
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
         obs: Option<&Bound<'py, PyArray2<f32>>>,
-        prepare: impl FnOnce(Python<'py>, &mut KeptSets) -> Result<T>,
+        prepare: impl FnOnce(Python<'py>, &mut OutputCaches) -> Result<T>,
     ) -> Result<T> {
         read_actions(actions, self.batch.action_kind(), &mut self.actions)?;
         let mut rows = obs.map(|o| o.readwrite());
@@ -457,7 +451,7 @@ impl PyBatch {
             batch,
             obs: buffer,
             actions,
-            kept,
+            caches,
             ..
         } = self;
         let out = match rows.as_mut() {
@@ -467,7 +461,7 @@ impl PyBatch {
         let (prepared, joined) = batch.step_overlapped(
             actions,
             out,
-            || prepare(py, kept),
+            || prepare(py, caches),
             |join| py.detach(|| guard(|| Ok(join()?))),
         )?;
         joined?;

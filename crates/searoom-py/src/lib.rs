@@ -8,36 +8,23 @@ use pyo3::prelude::*;
 mod batch;
 mod colregs;
 mod cone;
+mod config;
 mod convert;
 mod disc;
 mod env;
 mod error;
+#[cfg(feature = "fault-injection")]
+mod hooks;
 mod infos;
-mod kept;
 mod render;
+mod reuse;
 mod safety;
 mod select;
 mod vcs;
 
-/// Panics on purpose, so tests can check that a Rust panic surfaces as InternalError; with
-/// detached=True the panic happens while the GIL is released.
-#[pyfunction]
-#[pyo3(signature = (detached = false))]
-fn _panic_for_tests(py: Python<'_>, detached: bool) -> error::Result<()> {
-    error::guard(|| {
-        if detached {
-            py.detach(|| panic!("deliberate panic for tests (detached)"))
-        } else {
-            panic!("deliberate panic for tests")
-        }
-    })
-}
-
 /// Native core of searoom (private; use searoom.geometry).
 #[pymodule]
 mod _native {
-    #[pymodule_export]
-    use super::_panic_for_tests;
     #[pymodule_export]
     use crate::batch::PyBatch;
     #[pymodule_export]
@@ -54,7 +41,12 @@ mod _native {
         feature_table, generate_scenario, reward_term_names, ship_role_names,
     };
     #[pymodule_export]
-    use crate::error::{InternalError, InvalidArgumentError, ResetNeededError, SearoomError};
+    use crate::error::{
+        InternalError, InvalidArgumentError, MissingFileError, ResetNeededError, SearoomError,
+    };
+    #[cfg(feature = "fault-injection")]
+    #[pymodule_export]
+    use crate::hooks::_panic_for_tests;
     #[pymodule_export]
     use crate::render::PyRenderer;
     #[pymodule_export]
