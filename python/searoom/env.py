@@ -383,8 +383,6 @@ SearoomEnv.__doc__ = fill_env_doc(
 )
 
 
-
-
 MAX_NESTING = 64
 """Deepest nesting of dicts and lists in an argument (a scenario is about 5 deep); deeper
 input is refused before anything recurses through it."""
