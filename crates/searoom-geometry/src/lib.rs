@@ -20,9 +20,11 @@
 //! | VCS | [`Vcs`] |
 //! | safe velocity in the VCS | [`safe_velocity`] |
 //! | COLREG passing side (Kuwata's V2) | [`Wedge`], [`safe_velocity_with_rules`] |
+//! | outlines of static obstacles | [`segment_distance`], [`polygon_signed_distance`] |
 
 mod cone;
 mod disc;
+mod distance;
 mod error;
 mod primitive;
 mod rule;
@@ -39,6 +41,7 @@ pub use disc::{
     Cpa, Disc, REL_SPEED_SQ_EPS, cpa, cpa_unchecked, min_distance, min_distance_within, relative,
     time_to_collision, ttc_unchecked,
 };
+pub use distance::{polygon_signed_distance, segment_distance};
 pub use error::{GeometryError, MAX_MAGNITUDE, Result, bounded, bounded_vec};
 pub use rule::Wedge;
 pub use safety::{AdaptiveRadius, collision_distance, d_safe, d_safe_unchecked, decay};

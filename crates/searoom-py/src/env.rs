@@ -9,7 +9,7 @@ use numpy::{
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList};
-use searoom_sim::observation::{
+use searoom_sim::env::observation::{
     OWN_FEATURE_MEANINGS, OWN_FEATURE_NAMES, OWN_FEATURE_SCALES, SLOT_FEATURE_MEANINGS,
     SLOT_FEATURE_NAMES, SLOT_FEATURE_SCALES,
 };

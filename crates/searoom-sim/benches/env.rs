@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use searoom_sim::families::TargetBehaviour;
+use searoom_sim::scenario::families::TargetBehaviour;
 use searoom_sim::{
     Action, Env, EnvConfig, FamilyParams, Shield, ShieldConfig, Unshielded, VelocityFilter,
     generate_by_name,

@@ -66,3 +66,6 @@ pub const MIN_ANGLE_DEG: f64 = 1e-3;
 
 /// Smallest fraction a reward term divides by.
 pub const MIN_FRACTION: f64 = 1e-3;
+
+/// Largest size accepted for a ship's length or beam or an obstacle's radius (m).
+pub const MAX_SIZE: f64 = 1e5;

@@ -5,8 +5,8 @@
 mod common;
 
 use common::*;
+use searoom_sim::env::observation::{OWN_FEATURES, SLOT_FEATURE_NAMES, SLOT_FEATURES};
 use searoom_sim::env::{ContactDisc, FilterInput, FilterReport, Manoeuvre, min_ttc_unshielded};
-use searoom_sim::observation::{OWN_FEATURES, SLOT_FEATURE_NAMES, SLOT_FEATURES};
 use searoom_sim::scenario::{Behaviour, Bounds, Scenario, StaticObstacle};
 use searoom_sim::{
     Action, ActionKind, CurrentConfig, DISCRETE_ACTIONS, Encounter, Env, EnvConfig, EnvError,
@@ -870,7 +870,7 @@ fn environments_move_between_threads_and_fail_resets_cleanly() {
         env.step(Action::Continuous([0.0, 0.0]), &mut obs),
         Err(EnvError::NotReset)
     );
-    use searoom_sim::observation::{
+    use searoom_sim::env::observation::{
         OWN_FEATURE_MEANINGS, OWN_FEATURE_NAMES, OWN_FEATURE_SCALES, SLOT_FEATURE_MEANINGS,
         SLOT_FEATURE_SCALES,
     };

@@ -4,7 +4,7 @@
 
 use searoom_sim::angle::{relative_bearing, unit};
 use searoom_sim::colreg::{Encounter, Pose, assess, classify};
-use searoom_sim::families::{
+use searoom_sim::scenario::families::{
     FAMILIES, Family, FamilyParams, IMAZU_CASES, MAX_SHIPS, MIXED_WEIGHTS, TargetBehaviour,
     generate, generate_by_name, imazu_encounter,
 };

@@ -5,7 +5,7 @@
 //! The properties honour `PROPTEST_CASES`.
 
 use proptest::prelude::*;
-use searoom_sim::families::{Family, FamilyParams, TargetBehaviour, generate};
+use searoom_sim::scenario::families::{Family, FamilyParams, TargetBehaviour, generate};
 use searoom_sim::scenario::{MAX_FILE_BYTES, detect_format};
 use searoom_sim::{FileFormat, Scenario, ScenarioError, load_scenario_file, save_scenario_file};
 use serde_json::{Value, json};

@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 
 use searoom_sim::colreg::{Encounter, Pose, classify};
+use searoom_sim::scenario::trafficgen::TrafficSituation;
 use searoom_sim::scenario::{
     Behaviour, FileFormat, Scenario, ShipSpec, detect_format, load_scenario_file,
 };
-use searoom_sim::trafficgen::TrafficSituation;
 use serde_json::Value;
 
 fn fixtures() -> PathBuf {

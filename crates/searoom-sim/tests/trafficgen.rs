@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use searoom_sim::geometry::{Vec2, cpa};
-use searoom_sim::trafficgen::{
+use searoom_sim::scenario::trafficgen::{
     GeoPoint, HULL_RADIUS, ImportError, ImportedShip, KNOT_MPS, Layout, LocalFrame, MAX_EXTENT_M,
     MAX_FILE_BYTES, TrafficSituation, compass_deg_to_enu_rad, enu_rad_to_compass_deg,
     is_traffic_situation,
@@ -50,7 +50,7 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 }
 
 fn angle_diff(a: f64, b: f64) -> f64 {
-    searoom_sim::trafficgen::wrap_pi(a - b).abs()
+    searoom_sim::scenario::trafficgen::wrap_pi(a - b).abs()
 }
 
 // ---------------------------------------------------------------- units and frame

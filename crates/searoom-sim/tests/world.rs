@@ -736,7 +736,7 @@ fn targets_drift_with_the_current_unless_configured_not_to() {
 
 #[test]
 fn every_family_builds_a_world_that_steps() {
-    use searoom_sim::families::{FAMILIES, FamilyParams, ROUGH_SUFFIX, generate_by_name};
+    use searoom_sim::scenario::families::{FAMILIES, FamilyParams, ROUGH_SUFFIX, generate_by_name};
     let params = FamilyParams::default();
     for name in FAMILIES {
         for variant in [name.to_string(), format!("{name}{ROUGH_SUFFIX}")] {

@@ -85,6 +85,19 @@ impl Default for ColregConfig {
 }
 
 impl ColregConfig {
+    /// Encounter thresholds at the scale of large ships: a 30-minute risk horizon, half a
+    /// nautical mile minimum CPA, roles released after a minute clear or beyond 5 NM.
+    pub fn large_ship() -> Self {
+        const NM: f64 = 1852.0;
+        Self {
+            t_max: 1800.0,
+            d_min: 0.5 * NM,
+            release_time: 60.0,
+            release_range: 5.0 * NM,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<()> {
         non_negative("colreg.head_on_half_width_deg", self.head_on_half_width_deg)?;

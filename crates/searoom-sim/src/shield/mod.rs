@@ -20,7 +20,7 @@
 //! velocities by their TTC against every cone, builds them all and selects again.
 //!
 //! Frame: everything is over ground. The VCS passed in is shifted by the drift (current plus
-//! leeway, see [`crate::reach::vcs`]), own and contact velocities are over ground, and so is the
+//! leeway, see [`crate::vessel::reach::vcs`]), own and contact velocities are over ground, and so is the
 //! executed velocity; turn it into an autopilot command with
 //! [`crate::Command::from_velocity_over_ground`].
 //!

@@ -93,12 +93,12 @@ use serde::{Deserialize, Serialize};
 use crate::Vec2;
 use crate::angle::{compass_to_enu, direction_angle, unit};
 use crate::colreg::{ColregConfig, Encounter};
-use crate::disturbance::{CurrentConfig, CurrentVariation, DisturbanceConfig, WindConfig};
 use crate::scenario::{
     AvoidanceCone, Behaviour, Bounds, NonCompliance, OwnShipSpec, Scenario, ScenarioError,
     ShipSpec, StaticObstacle, TargetSpec,
 };
-use crate::sensor::SensorConfig;
+use crate::sea::disturbance::{CurrentConfig, CurrentVariation, DisturbanceConfig, WindConfig};
+use crate::vessel::sensor::SensorConfig;
 use crate::vessel::{KNOT, VesselPreset};
 
 /// One nautical mile (m).
@@ -538,18 +538,6 @@ fn rough(scale: &Scale, rng: &mut Xoshiro256PlusPlus) -> (DisturbanceConfig, Sen
     (disturbances, sensor)
 }
 
-/// Encounter thresholds at the scale of large ships: a 30-minute risk horizon, half a nautical
-/// mile minimum CPA, roles released after a minute clear or beyond 5 NM.
-pub fn large_ship_colreg() -> ColregConfig {
-    ColregConfig {
-        t_max: 1800.0,
-        d_min: 0.5 * NM,
-        release_time: 60.0,
-        release_range: 5.0 * NM,
-        ..ColregConfig::default()
-    }
-}
-
 /// The numbers that differ between own-ship presets (see the module docs).
 struct Scale {
     preset: &'static str,
@@ -582,7 +570,7 @@ impl Scale {
                 meet_time: (600.0, 1500.0),
                 imazu_speed: 15.0 * KNOT,
                 imazu_time: 1440.0,
-                colreg: large_ship_colreg(),
+                colreg: ColregConfig::large_ship(),
                 goal_radius: 300.0,
                 dt: 5.0,
                 margin: 3000.0,

@@ -7,7 +7,7 @@
 //! - yaw (Nomoto, first order): `T r' + r = K delta`, `|delta| <= rudder_max`, `psi' = r`;
 //! - position: `p' = u (cos psi, sin psi) + drift`.
 //!
-//! Autopilot: at the start of each interval it plans references (see [`crate::reach`]) and
+//! Autopilot: at the start of each interval it plans references (see [`crate::vessel::reach`]) and
 //! feeds them forward, `u_c = u_ref + T_u u_ref'` and `delta = (T r_ref' + r_ref) / K`. Both
 //! plants then follow their references exactly (the tracking error obeys `e' = -e / T` from
 //! zero), and RK4 reproduces the polynomial references to rounding, so the speed and heading
@@ -27,7 +27,7 @@
 use crate::Vec2;
 use crate::angle::wrap_pi;
 use crate::error::Result;
-use crate::reach::{Plan, Reach};
+use crate::vessel::reach::{Plan, Reach};
 use crate::vessel::{Command, VesselPreset, VesselState};
 use searoom_geometry::sin_cos_small;
 

@@ -51,9 +51,9 @@ use searoom_geometry::{
 use crate::Vec2;
 use crate::angle::{direction_angle, unit, wrap_pi};
 use crate::colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose, assess};
-use crate::obstacles::{ObstacleDisc, Obstacles};
 use crate::scenario::{Behaviour, NonCompliance};
-use crate::spatial::HashGrid;
+use crate::sea::obstacles::{ObstacleDisc, Obstacles};
+use crate::sea::spatial::HashGrid;
 use crate::vessel::{Command, VesselPreset, VesselState};
 
 /// Most neighbours one target holds an encounter role with at the same time.

@@ -1,4 +1,4 @@
-//! Turns an imported traffic situation ([`crate::trafficgen`]) into a [`Scenario`], so that
+//! Turns an imported traffic situation ([`crate::scenario::trafficgen`]) into a [`Scenario`], so that
 //! every reader of scenario files also reads DNV trafficgen / maritime-schema situations.
 //!
 //! Mapping (documented choices, each in one place here):
@@ -20,8 +20,8 @@
 
 use crate::Vec2;
 use crate::colreg::ColregConfig;
+use crate::scenario::trafficgen::{ImportedShip, TrafficSituation};
 use crate::scenario::{Behaviour, OwnShipSpec, Scenario, ScenarioError, ShipSpec, TargetSpec};
-use crate::trafficgen::{ImportedShip, TrafficSituation};
 use crate::vessel::VesselPreset;
 
 /// Hulls at least this long (m) take the large-ship manoeuvring parameters.
@@ -83,7 +83,7 @@ pub fn scenario_from_situation(
     let own = &situation.own_ship;
     let large = is_large(own);
     let (dt, colreg) = if large {
-        (5.0, crate::families::large_ship_colreg())
+        (5.0, ColregConfig::large_ship())
     } else {
         (1.0, ColregConfig::default())
     };

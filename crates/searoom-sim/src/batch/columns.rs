@@ -6,7 +6,7 @@
 //! An environment that did not step (reset this step, or since a reset) has zeros everywhere.
 
 use crate::env::StepOutcome;
-use crate::reward::RewardTerms;
+use crate::env::reward::RewardTerms;
 
 /// A float column.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

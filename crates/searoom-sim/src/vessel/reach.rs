@@ -6,7 +6,7 @@
 //! - yaw rate: piecewise linear through three nodes, `r0` (the present rate) at 0, `r1` at
 //!   `T/2` and `r2` at `T`, so the heading change is `T/4 (r0 + 2 r1 + r2)`.
 //!
-//! With feed-forward control (see [`crate::dynamics`]) the first-order plants follow these
+//! With feed-forward control (see [`crate::vessel::dynamics`]) the first-order plants follow these
 //! references exactly, so the target is reached at `T` with no residual. The reference is
 //! admissible when `|r1|, |r2| <= yaw_rate_max` (the autopilot's rate-of-turn limit) and the
 //! rudder it needs, `(T_n r' + r) / K`, stays within `rudder_max` at both ends of both halves (it

@@ -16,11 +16,60 @@
 //! a margin of up to one disc radius outward of the true edge; a single nearest-point disc would
 //! be cheaper but does not stop a ship sliding along an edge into a corner.
 
-use searoom_geometry::Disc;
+use searoom_geometry::{Disc, polygon_signed_distance, segment_distance};
+use serde::{Deserialize, Serialize};
 
 use crate::Vec2;
-use crate::scenario::{StaticObstacle, segment_distance};
-use crate::spatial::HashGrid;
+use crate::sea::spatial::HashGrid;
+
+/// A static obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum StaticObstacle {
+    /// A buoy, rock or pile.
+    Disc {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Discs of `radius` laid along the polyline `points`, at most `radius` apart.
+    DiscChain {
+        /// Polyline vertices (m).
+        points: Vec<[f64; 2]>,
+        /// Disc radius (m).
+        radius: f64,
+    },
+    /// A convex polygon, vertices counter-clockwise.
+    Polygon {
+        /// Vertices (m).
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+impl StaticObstacle {
+    /// Distance from `p` to the obstacle's outline (negative inside).
+    pub fn signed_distance(&self, p: Vec2) -> f64 {
+        let v = |a: [f64; 2]| Vec2::new(a[0], a[1]);
+        match self {
+            StaticObstacle::Disc { center, radius } => (p - v(*center)).norm() - radius,
+            StaticObstacle::DiscChain { points, radius } => {
+                // The laid discs cover the polyline band at least to radius * sqrt(3) / 2.
+                let mut best = f64::INFINITY;
+                for w in points.windows(2) {
+                    best = best.min(segment_distance(p, v(w[0]), v(w[1])));
+                }
+                if points.len() == 1 {
+                    best = (p - v(points[0])).norm();
+                }
+                best - radius
+            }
+            StaticObstacle::Polygon { vertices } => {
+                polygon_signed_distance(p, vertices.iter().map(|&a| v(a)))
+            }
+        }
+    }
+}
 
 /// How polygons are turned into shield discs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -201,21 +250,6 @@ impl Obstacles {
         &self.shield
     }
 
-    fn polygon_signed_distance(&self, poly: &Polygon, p: Vec2) -> f64 {
-        let vs = &self.vertices[poly.start..poly.start + poly.len];
-        let mut outside = false;
-        let mut best = f64::INFINITY;
-        for i in 0..vs.len() {
-            let (a, b) = (vs[i], vs[(i + 1) % vs.len()]);
-            best = best.min(segment_distance(p, a, b));
-            let e = b - a;
-            if e.x * (p.y - a.y) - e.y * (p.x - a.x) < 0.0 {
-                outside = true;
-            }
-        }
-        if outside { best } else { -best }
-    }
-
     /// Calls `f(obstacle, gap)` for every outline part whose gap to the point `p` is below
     /// `reach`: `gap` is the distance from `p` to the part's outline (negative inside). A
     /// disc chain may report the same obstacle once per laid disc.
@@ -231,7 +265,12 @@ impl Obstacles {
             });
         for poly in &self.polygons {
             if (p - poly.center).norm() - poly.radius < reach {
-                let gap = self.polygon_signed_distance(poly, p);
+                let gap = polygon_signed_distance(
+                    p,
+                    self.vertices[poly.start..poly.start + poly.len]
+                        .iter()
+                        .copied(),
+                );
                 if gap < reach {
                     f(poly.obstacle, gap);
                 }

@@ -4,8 +4,8 @@
 //!
 //! One step: action -> commanded velocity inside own ship's VCS ([`Env::vcs`], over ground) ->
 //! [`VelocityFilter::filter`] (the safety shield, or [`Unshielded`]) -> [`World::step_velocity`]
-//! with the executed velocity -> reward terms, cost and flags ([`crate::reward`]) -> the next
-//! observation ([`crate::observation`]) written into the caller's buffer.
+//! with the executed velocity -> reward terms, cost and flags ([`crate::env::reward`]) -> the next
+//! observation ([`crate::env::observation`]) written into the caller's buffer.
 //!
 //! Actions:
 //! - continuous `[a_speed, a_heading]`, each in `[-1, 1]`: speed through the water
@@ -24,6 +24,9 @@
 //!
 //! Nothing allocates in [`Env::step`]; [`Env::reset`] builds the world and sizes the buffers.
 
+pub mod observation;
+pub mod reward;
+
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -34,12 +37,12 @@ use crate::Vec2;
 use crate::angle::wrap_pi;
 use crate::bounds::{MAX_RANGE, MIN_SENSING_RANGE};
 use crate::colreg::Encounter;
-use crate::error::SimError;
-use crate::observation::{
+use crate::env::observation::{
     Candidate, OWN_FEATURES, OwnFeatures, SLOT_FEATURES, Scales, observation_len, write_own,
     write_slot,
 };
-use crate::reward::{ColregRewardConfig, RewardTerms, RewardWeights, RuleViolations};
+use crate::env::reward::{ColregRewardConfig, RewardTerms, RewardWeights, RuleViolations};
+use crate::error::SimError;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::shield::{OwnKinematics, Shield};
 use crate::traffic::BehaviourKind;

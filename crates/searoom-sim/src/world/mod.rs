@@ -22,7 +22,7 @@
 //! Definitions used by the events:
 //! - collision: hull discs overlap, centre distance `< r_own + r_target` with the collision
 //!   radius [`VesselPreset::collision_radius`] (`sqrt(L^2 + B^2) / 2`); with a static obstacle,
-//!   own ship's centre closer than `r_own` to the obstacle's outline (see [`crate::obstacles`]);
+//!   own ship's centre closer than `r_own` to the obstacle's outline (see [`crate::sea::obstacles`]);
 //! - near miss (no collision): centre distance below eq. 4's
 //!   `d_safe = r_OR + v_OR T + a_max T^2 / 2`, with `v_OR` the relative speed over ground,
 //!   `T = WorldConfig::near_miss_time` and `a_max` the target's `accel_max` (or
@@ -41,14 +41,15 @@ use crate::angle::{course_difference, relative_bearing, unit, wrap_pi};
 use crate::colreg::{
     ColregConfig, Encounter, EncounterTracker, Pose, assess_for_tracker, classify_sector,
 };
-use crate::disturbance::Disturbance;
-use crate::dynamics::execute_from;
-use crate::obstacles::{ObstacleConfig, Obstacles};
-use crate::reach::Reach;
+use crate::scenario::source::splitmix64;
 use crate::scenario::{Bounds, Scenario, ScenarioError};
-use crate::sensor::{Contact, Kinematics, Sensor};
-use crate::spatial::{HashGrid, LINEAR_MAX};
+use crate::sea::disturbance::Disturbance;
+use crate::sea::obstacles::{ObstacleConfig, Obstacles};
+use crate::sea::spatial::{HashGrid, LINEAR_MAX};
 use crate::traffic::{BehaviourKind, Context, ShipView, Traffic, TrafficConfig};
+use crate::vessel::dynamics::execute_from;
+use crate::vessel::reach::Reach;
+use crate::vessel::sensor::{Contact, Kinematics, Sensor};
 use crate::vessel::{Command, VesselPreset, VesselState};
 
 /// World parameters that are not part of a scenario.
@@ -382,14 +383,6 @@ fn advance_ship(
     // The kept unit is unit(heading) of this very state (refresh follows every change).
     let unit = (water.heading == state.heading).then_some(water.unit);
     execute_from(preset, state, unit, &reach.plan(command), drift)
-}
-
-/// SplitMix64: a seed hashed into an unrelated one (seeds of sub-generators, episode chains).
-pub(crate) fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 fn sim_err(path: &str) -> impl Fn(crate::SimError) -> ScenarioError + '_ {
@@ -900,12 +893,12 @@ impl World {
     }
 
     /// Own ship's VCS for the coming interval, over ground: every velocity it admits is
-    /// reached at the end of the interval by [`World::step_velocity`] (see [`crate::reach`]).
+    /// reached at the end of the interval by [`World::step_velocity`] (see [`crate::vessel::reach`]).
     pub fn own_vcs(&self) -> crate::Result<Vcs> {
         self.own_reach()?.vcs(self.disturbance.drift())
     }
 
-    /// Own ship's reachable set for the coming interval (see [`crate::reach`]).
+    /// Own ship's reachable set for the coming interval (see [`crate::vessel::reach`]).
     pub fn own_reach(&self) -> crate::Result<Reach> {
         match self.own_reach {
             Some(r) => Ok(r),

@@ -31,6 +31,8 @@
 //! speedMax, sogMin/sogMax, ...), `environment` and `leg.data`. Unused fields are still
 //! rejected when they hold a non-finite number (Python's `NaN`/`Infinity`) anywhere.
 
+pub mod as_scenario;
+
 mod json;
 mod projection;
 mod ship;
@@ -263,22 +265,23 @@ impl TrafficSituation {
     /// Reads a situation file (a regular file of at most [`MAX_FILE_BYTES`]; a FIFO, device
     /// or directory is refused without blocking).
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, ImportError> {
-        use crate::file::FileError;
+        use crate::scenario::file::FileError;
         let path = path.as_ref();
         let io = |source| ImportError::Io {
             path: path.to_owned(),
             source,
         };
-        let bytes = crate::file::read_regular(path, MAX_FILE_BYTES).map_err(|e| match e {
-            FileError::NotFound(e) | FileError::Io(e) => io(e),
-            FileError::NotRegular(kind) => io(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                format!("not a regular file but {kind}"),
-            )),
-            FileError::TooLarge(_) => ImportError::TooLarge {
-                bytes: MAX_FILE_BYTES + 1,
-            },
-        })?;
+        let bytes =
+            crate::scenario::file::read_regular(path, MAX_FILE_BYTES).map_err(|e| match e {
+                FileError::NotFound(e) | FileError::Io(e) => io(e),
+                FileError::NotRegular(kind) => io(std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    format!("not a regular file but {kind}"),
+                )),
+                FileError::TooLarge(_) => ImportError::TooLarge {
+                    bytes: MAX_FILE_BYTES + 1,
+                },
+            })?;
         Self::from_slice(&bytes)
     }
 

@@ -1,6 +1,10 @@
 //! What a vessel is: its preset (size and manoeuvring parameters), its state, and the command
 //! its autopilot takes.
 
+pub mod dynamics;
+pub mod reach;
+pub mod sensor;
+
 use serde::{Deserialize, Serialize};
 
 use searoom_geometry::KinematicLimits;
@@ -8,11 +12,10 @@ use searoom_geometry::KinematicLimits;
 use crate::Vec2;
 use crate::angle::{direction_angle, unit};
 use crate::bounds::{
-    MAX_ACCEL, MAX_DURATION, MAX_INTERVAL, MAX_RUDDER, MAX_SPEED, MAX_YAW_RATE, MIN_SPEED_MAX,
-    MIN_TIME_CONSTANT,
+    MAX_ACCEL, MAX_DURATION, MAX_INTERVAL, MAX_RUDDER, MAX_SIZE, MAX_SPEED, MAX_YAW_RATE,
+    MIN_SPEED_MAX, MIN_TIME_CONSTANT,
 };
 use crate::error::{Result, finite, invalid, non_negative, positive_within, within};
-use crate::scenario::MAX_SIZE;
 
 /// One knot in m/s.
 pub const KNOT: f64 = 1852.0 / 3600.0;
@@ -21,7 +24,7 @@ pub const KNOT: f64 = 1852.0 / 3600.0;
 ///
 /// Surge is a first-order response to a speed setpoint with acceleration limits; yaw is
 /// Nomoto's first-order model `T r' + r = K delta` with a rudder limit, and the heading autopilot
-/// keeps the rate of turn within `yaw_rate_max` (see [`crate::dynamics`]). The Nomoto indices
+/// keeps the rate of turn within `yaw_rate_max` (see [`crate::vessel::dynamics`]). The Nomoto indices
 /// are taken at service speed and held constant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,11 +1,11 @@
 //! Where an episode's scenario comes from: a family generator (a new scenario per seed) or one
 //! fixed scenario (a JSON document or a file, read once). Shared by the single environment's
-//! bindings and [`crate::batch::Batch`], whose autoresets draw scenarios without Python.
+//! bindings and the batch, whose autoresets draw scenarios without Python.
 
 use std::borrow::Cow;
 use std::path::Path;
 
-use crate::families::{FAMILIES, Family, FamilyParams, ROUGH_SUFFIX, generate_by_name};
+use crate::scenario::families::{FAMILIES, Family, FamilyParams, ROUGH_SUFFIX, generate_by_name};
 use crate::scenario::{Scenario, ScenarioError, load_scenario_file};
 
 /// A scenario family with its generator parameters, or one fixed scenario.
@@ -88,7 +88,15 @@ impl ScenarioSource {
 /// splitmix64 step, so a chain of episodes is fixed by its first seed and neighbouring first
 /// seeds (`seed + i` for the i-th environment of a batch) give unrelated chains.
 pub fn next_episode_seed(seed: u64) -> u64 {
-    crate::world::splitmix64(seed)
+    splitmix64(seed)
+}
+
+/// SplitMix64: a seed hashed into an unrelated one (seeds of sub-generators, episode chains).
+pub(crate) fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
 #[cfg(test)]

@@ -25,15 +25,18 @@
 //! Every action is checked before any environment steps, so a bad action leaves the batch as
 //! it was. A step interrupted by a panic leaves the batch poisoned until the next full reset.
 
+#[allow(unsafe_code)] // the worker pool's views of the columns (see the module docs)
+pub mod columns;
+
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::columns::{ColumnWriter, FlagColumn, OutcomeColumns, Row};
+use crate::batch::columns::{ColumnWriter, FlagColumn, OutcomeColumns, Row};
 use crate::env::{Action, ActionKind, Env, EnvConfig, EnvError, StepOutcome};
 use crate::scenario::ScenarioError;
+use crate::scenario::source::{ScenarioSource, next_episode_seed};
 use crate::shield::{Shield, ShieldConfig};
-use crate::source::{ScenarioSource, next_episode_seed};
 
 /// What a batch does with an environment whose episode ended (Gymnasium's autoreset modes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
