@@ -387,6 +387,7 @@ impl PyBatch {
     }
 
     /// Tests only: the next step of environment `index` panics inside the (detached) step.
+    #[cfg(feature = "fault-injection")]
     fn _inject_panic(&mut self, index: usize) {
         self.batch.inject_panic(index);
     }
