@@ -32,7 +32,9 @@ pub use batch::{Autoreset, Batch, BatchError};
 pub use colreg::audit::{AuditConfig, EncounterVerdict, Track, Verdict, audit};
 pub use colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose};
 pub use env::observation::{feature_names, observation_len};
-pub use env::reward::{ColregRewardConfig, RewardTerms, RewardWeights, RuleViolations};
+pub use env::reward::{
+    ColregRewardConfig, REWARD_TERMS, RewardTermInfo, RewardTerms, RewardWeights, RuleViolations,
+};
 pub use env::{
     Action, ActionKind, DISCRETE_ACTIONS, Env, EnvConfig, EnvError, EnvState, EventSummary,
     FilterInput, FilterReport, StepOutcome, Unshielded, VelocityFilter,
@@ -52,8 +54,8 @@ pub use sea::disturbance::{
 pub use sea::obstacles::{ObstacleConfig, ObstacleDisc, Obstacles};
 pub use sea::spatial::HashGrid;
 pub use shield::{
-    ContactDisc, Inflation, ManoeuvreConfig, OwnKinematics, Rule17Config, Shield, ShieldConfig,
-    ShieldMode, ShieldReport, StaticDisc,
+    ContactDisc, Inflation, ManoeuvreConfig, OwnKinematics, Rule17Config, SHIELD_MODES, Shield,
+    ShieldConfig, ShieldMode, ShieldReport, StaticDisc,
 };
 pub use traffic::{BehaviourKind, TrafficConfig};
 pub use vessel::dynamics::{Controls, advance, execute, integrate};

@@ -34,86 +34,144 @@ use serde::{Deserialize, Serialize};
 use crate::bounds::{MAX_DURATION, MAX_WEIGHT, MIN_ANGLE_DEG, MIN_FRACTION};
 use crate::error::{Result, within};
 
-/// Weights of the reward terms (all finite and `>= 0`); `reward = sum(weight * term)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RewardWeights {
-    /// Default 1: a step at full speed towards the goal earns about 1.
-    pub progress: f64,
-    /// Default 50: worth a sizeable detour.
-    pub goal: f64,
-    /// Default 100: worse than any detour.
-    pub collision: f64,
-    /// Default 5.
-    pub near_miss: f64,
-    /// Default 50: leaving must not be a way out of a collision.
-    pub out_of_bounds: f64,
-    /// Default 5: a clear, early starboard turn earns 5 per manoeuvre.
-    pub give_way_starboard: f64,
-    /// Default 5: a port turn of the clear-turn size costs 5.
-    pub give_way_port: f64,
-    /// Default 20.
-    pub crossing_ahead: f64,
-    /// Default 0.1 per step of standing on.
-    pub stand_on: f64,
-    /// Default 1: a correction of the full speed costs 1.
-    pub shield: f64,
-    /// Default 0.1.
-    pub smoothness: f64,
+/// One reward term as data: its name (the key of `info["reward_terms"]`), its one-line
+/// definition and its default weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RewardTermInfo {
+    /// The term's name.
+    pub name: &'static str,
+    /// What the term measures, in one line.
+    pub definition: &'static str,
+    /// Its weight in [`RewardWeights::default`].
+    pub default_weight: f64,
 }
 
-impl Default for RewardWeights {
-    fn default() -> Self {
-        Self {
-            progress: 1.0,
-            goal: 50.0,
-            collision: 100.0,
-            near_miss: 5.0,
-            out_of_bounds: 50.0,
-            give_way_starboard: 5.0,
-            give_way_port: 5.0,
-            crossing_ahead: 20.0,
-            stand_on: 0.1,
-            shield: 1.0,
-            smoothness: 0.1,
+/// Declares the reward terms once: [`RewardWeights`] and [`RewardTerms`] (one field each, in
+/// this order), their arrays and names, and [`REWARD_TERMS`].
+macro_rules! reward_terms {
+    ($($name:ident {
+        term: $term_doc:literal,
+        weight: $weight:literal, $weight_doc:literal,
+        definition: $definition:literal,
+    },)*) => {
+        /// Weights of the reward terms (all finite and `>= 0`); `reward = sum(weight * term)`.
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct RewardWeights {
+            $(#[doc = $weight_doc] pub $name: f64,)*
         }
-    }
+
+        impl Default for RewardWeights {
+            fn default() -> Self {
+                Self { $($name: $weight,)* }
+            }
+        }
+
+        impl RewardWeights {
+            /// Every weight, in the order of [`RewardTerms::NAMES`].
+            pub fn as_array(&self) -> [f64; RewardTerms::COUNT] {
+                [$(self.$name),*]
+            }
+        }
+
+        /// Configuration paths of the weights, for validation errors.
+        const WEIGHT_FIELDS: [&str; RewardTerms::COUNT] = [$(concat!("rewards.", stringify!($name))),*];
+
+        /// One step's reward terms (see the module docs for each definition).
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct RewardTerms {
+            $(#[doc = $term_doc] pub $name: f64,)*
+        }
+
+        impl RewardTerms {
+            /// Number of terms.
+            pub const COUNT: usize = [$(stringify!($name)),*].len();
+
+            /// Term names, in the order of [`RewardTerms::as_array`].
+            pub const NAMES: [&'static str; Self::COUNT] = [$(stringify!($name)),*];
+
+            /// Every term, in the order of [`RewardTerms::NAMES`].
+            pub fn as_array(&self) -> [f64; Self::COUNT] {
+                [$(self.$name),*]
+            }
+
+            fn from_array(a: [f64; Self::COUNT]) -> Self {
+                let [$($name),*] = a;
+                Self { $($name),* }
+            }
+        }
+
+        /// Every reward term, in the order of [`RewardTerms::NAMES`].
+        pub const REWARD_TERMS: &[RewardTermInfo] = &[$(RewardTermInfo {
+            name: stringify!($name),
+            definition: $definition,
+            default_weight: $weight,
+        }),*];
+    };
+}
+
+reward_terms! {
+    progress {
+        term: "Progress to the goal.",
+        weight: 1.0, "Default 1: a step at full speed towards the goal earns about 1.",
+        definition: "(goal distance before - after) / (speed_max dt): about +1 per step at full speed straight at the goal",
+    },
+    goal {
+        term: "Goal bonus.",
+        weight: 50.0, "Default 50: worth a sizeable detour.",
+        definition: "+1 on the step the goal is reached",
+    },
+    collision {
+        term: "Collision penalty.",
+        weight: 100.0, "Default 100: worse than any detour.",
+        definition: "-1 on a step with any collision",
+    },
+    near_miss {
+        term: "Near-miss penalty.",
+        weight: 5.0, "Default 5.",
+        definition: "-max((d_safe - d) / d_safe) over the step's near misses (eq. 4's d_safe), in [-1, 0]",
+    },
+    out_of_bounds {
+        term: "Leaving the bounds.",
+        weight: 50.0, "Default 50: leaving must not be a way out of a collision.",
+        definition: "-1 on the step own ship leaves the bounds",
+    },
+    give_way_starboard {
+        term: "Early, clear starboard alteration as the give-way ship.",
+        weight: 5.0, "Default 5: a clear, early starboard turn earns 5 per manoeuvre.",
+        definition: "head-on or crossing give-way role before CPA: the step's share of a clear (30 deg) starboard alteration, times an earliness factor clamp(tcpa / (0.5 t_max), 0, 1); up to +1 per manoeuvre",
+    },
+    give_way_port {
+        term: "Port turns as the give-way ship.",
+        weight: 5.0, "Default 5: a port turn of the clear-turn size costs 5.",
+        definition: "same roles: -(port heading change beyond 0.5 deg) / 30 deg",
+    },
+    crossing_ahead {
+        term: "Passing ahead of a crossing give-way target.",
+        weight: 20.0, "Default 20.",
+        definition: "-1 per crossing give-way target whose bow own ship crosses this step (Rule 15)",
+    },
+    stand_on {
+        term: "Keeping course and speed as the stand-on ship.",
+        weight: 0.1, "Default 0.1 per step of standing on.",
+        definition: "crossing stand-on or overtaken role before Rule 17 applies: 1 - min(dev, 2), dev = heading change / 10 deg + speed change / (0.1 speed_max), in [-1, 1]",
+    },
+    shield {
+        term: "The filter's correction.",
+        weight: 1.0, "Default 1: a correction of the full speed costs 1.",
+        definition: "-correction / speed_max: how far the shield moved the command",
+    },
+    smoothness {
+        term: "Changes of the commanded velocity.",
+        weight: 0.1, "Default 0.1.",
+        definition: "-norm(commanded_t - commanded_(t-1)) / speed_max (velocities over ground)",
+    },
 }
 
 impl RewardWeights {
-    /// Every weight, in the order of [`RewardTerms::NAMES`].
-    pub fn as_array(&self) -> [f64; RewardTerms::COUNT] {
-        [
-            self.progress,
-            self.goal,
-            self.collision,
-            self.near_miss,
-            self.out_of_bounds,
-            self.give_way_starboard,
-            self.give_way_port,
-            self.crossing_ahead,
-            self.stand_on,
-            self.shield,
-            self.smoothness,
-        ]
-    }
-
     /// Checks every weight; the error names the first bad one.
     pub fn validate(&self) -> Result<()> {
-        const FIELDS: [&str; RewardTerms::COUNT] = [
-            "rewards.progress",
-            "rewards.goal",
-            "rewards.collision",
-            "rewards.near_miss",
-            "rewards.out_of_bounds",
-            "rewards.give_way_starboard",
-            "rewards.give_way_port",
-            "rewards.crossing_ahead",
-            "rewards.stand_on",
-            "rewards.shield",
-            "rewards.smoothness",
-        ];
-        for (field, w) in FIELDS.into_iter().zip(self.as_array()) {
+        for (field, w) in WEIGHT_FIELDS.into_iter().zip(self.as_array()) {
             within(
                 field,
                 w,
@@ -212,85 +270,7 @@ impl ColregRewardConfig {
     }
 }
 
-/// One step's reward terms (see the module docs for each definition).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RewardTerms {
-    /// Progress to the goal.
-    pub progress: f64,
-    /// Goal bonus.
-    pub goal: f64,
-    /// Collision penalty.
-    pub collision: f64,
-    /// Near-miss penalty.
-    pub near_miss: f64,
-    /// Leaving the bounds.
-    pub out_of_bounds: f64,
-    /// Early, clear starboard alteration as the give-way ship.
-    pub give_way_starboard: f64,
-    /// Port turns as the give-way ship.
-    pub give_way_port: f64,
-    /// Passing ahead of a crossing give-way target.
-    pub crossing_ahead: f64,
-    /// Keeping course and speed as the stand-on ship.
-    pub stand_on: f64,
-    /// The filter's correction.
-    pub shield: f64,
-    /// Changes of the commanded velocity.
-    pub smoothness: f64,
-}
-
 impl RewardTerms {
-    /// Number of terms.
-    pub const COUNT: usize = 11;
-
-    /// Term names, in the order of [`RewardTerms::as_array`].
-    pub const NAMES: [&'static str; Self::COUNT] = [
-        "progress",
-        "goal",
-        "collision",
-        "near_miss",
-        "out_of_bounds",
-        "give_way_starboard",
-        "give_way_port",
-        "crossing_ahead",
-        "stand_on",
-        "shield",
-        "smoothness",
-    ];
-
-    /// Every term, in the order of [`RewardTerms::NAMES`].
-    pub fn as_array(&self) -> [f64; Self::COUNT] {
-        [
-            self.progress,
-            self.goal,
-            self.collision,
-            self.near_miss,
-            self.out_of_bounds,
-            self.give_way_starboard,
-            self.give_way_port,
-            self.crossing_ahead,
-            self.stand_on,
-            self.shield,
-            self.smoothness,
-        ]
-    }
-
-    fn from_array(a: [f64; Self::COUNT]) -> Self {
-        Self {
-            progress: a[0],
-            goal: a[1],
-            collision: a[2],
-            near_miss: a[3],
-            out_of_bounds: a[4],
-            give_way_starboard: a[5],
-            give_way_port: a[6],
-            crossing_ahead: a[7],
-            stand_on: a[8],
-            shield: a[9],
-            smoothness: a[10],
-        }
-    }
-
     /// Each term times its weight.
     pub fn weighted(&self, w: &RewardWeights) -> Self {
         let (t, w) = (self.as_array(), w.as_array());

@@ -71,7 +71,33 @@ pub enum ShieldMode {
     Hivo,
 }
 
+/// Every shield mode by the name configurations and Python use for it (`ShieldConfig::mode`).
+pub const SHIELD_MODES: &[(&str, ShieldMode)] = &[
+    ("off", ShieldMode::Off),
+    ("vo", ShieldMode::Vo),
+    ("ivo", ShieldMode::Ivo),
+    ("hivo", ShieldMode::Hivo),
+];
+
 impl ShieldMode {
+    /// Every mode, in the order of [`SHIELD_MODES`].
+    pub const ALL: [ShieldMode; 4] = [
+        ShieldMode::Off,
+        ShieldMode::Vo,
+        ShieldMode::Ivo,
+        ShieldMode::Hivo,
+    ];
+
+    /// The mode's name in configurations (its serde name).
+    pub fn name(self) -> &'static str {
+        match self {
+            ShieldMode::Off => "off",
+            ShieldMode::Vo => "vo",
+            ShieldMode::Ivo => "ivo",
+            ShieldMode::Hivo => "hivo",
+        }
+    }
+
     /// The cone kind of a shielding mode (`None` for `Off`).
     pub fn cone_kind(self) -> Option<ConeKind> {
         match self {
