@@ -59,10 +59,10 @@ pub use shield::{
 };
 pub use traffic::{BehaviourKind, TrafficConfig};
 pub use vessel::dynamics::{Controls, advance, execute, integrate};
-pub use vessel::reach::{Plan, Reach, vcs};
+pub use vessel::reach::{Plan, ReachableSet, vcs};
 pub use vessel::sensor::{Contact, Kinematics, Sensor, SensorConfig};
 pub use vessel::{Command, VesselPreset, VesselState};
 pub use world::{
-    Collision, NearMiss, Other, PairReport, Ship, ShipRole, StepEvents, TrafficCollision, World,
-    WorldConfig,
+    Collision, NearMiss, OtherBody, PairReport, Ship, ShipRole, StepEvents, TrafficCollision,
+    World, WorldConfig,
 };

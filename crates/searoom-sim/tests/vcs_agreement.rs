@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use searoom_sim::angle::{direction_angle, wrap_pi};
-use searoom_sim::{Command, Reach, Vec2, VesselPreset, VesselState, advance};
+use searoom_sim::{Command, ReachableSet, Vec2, VesselPreset, VesselState, advance};
 
 const SPEED_TOL: f64 = 1e-9;
 const HEADING_TOL: f64 = 1e-9;
@@ -63,7 +63,7 @@ fn every_admitted_velocity_is_reached() {
             let s = random_state(&mut rng, p);
             let dt = rng.random_range(case.dt.0..case.dt.1);
             let drift = random_drift(&mut rng, case.drift);
-            let vcs = Reach::new(p, &s, dt).unwrap().vcs(drift).unwrap();
+            let vcs = ReachableSet::new(p, &s, dt).unwrap().vcs(drift).unwrap();
             if vcs.heading() != s.heading {
                 turning_starts += 1;
             }
@@ -100,7 +100,7 @@ fn velocities_just_outside_are_not_reached() {
             let s = random_state(&mut rng, p);
             let dt = rng.random_range(case.dt.0..case.dt.1);
             let drift = random_drift(&mut rng, case.drift);
-            let vcs = Reach::new(p, &s, dt).unwrap().vcs(drift).unwrap();
+            let vcs = ReachableSet::new(p, &s, dt).unwrap().vcs(drift).unwrap();
             let (lo, hi) = vcs.speed_range();
             let half = vcs.half_width();
             let offset = rng.random_range(-1.0..=1.0) * half;
@@ -139,7 +139,7 @@ fn any_command_ends_inside_the_vcs() {
             let s = random_state(&mut rng, p);
             let dt = rng.random_range(case.dt.0..case.dt.1);
             let drift = random_drift(&mut rng, case.drift);
-            let vcs = Reach::new(p, &s, dt).unwrap().vcs(drift).unwrap();
+            let vcs = ReachableSet::new(p, &s, dt).unwrap().vcs(drift).unwrap();
             let cmd = Command {
                 speed: rng.random_range(0.0..2.0 * p.speed_max),
                 heading: rng.random_range(-10.0..10.0),
@@ -162,7 +162,10 @@ fn chained_intervals_keep_agreeing() {
         let dt = case.dt.0 * 2.0;
         let mut s = VesselState::new(Vec2::zeros(), 0.0, 0.6 * p.speed_max);
         for step in 0..2000 {
-            let vcs = Reach::new(p, &s, dt).unwrap().vcs(Vec2::zeros()).unwrap();
+            let vcs = ReachableSet::new(p, &s, dt)
+                .unwrap()
+                .vcs(Vec2::zeros())
+                .unwrap();
             // Mostly hard turns to one side, sometimes anything.
             let (u1, u2) = if step % 7 == 0 {
                 (rng.random(), rng.random())
@@ -190,7 +193,10 @@ fn advance_is_bit_for_bit_deterministic() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
         let mut s = VesselState::new(Vec2::zeros(), 0.2, 2.0);
         for _ in 0..200 {
-            let vcs = Reach::new(&p, &s, 1.0).unwrap().vcs(Vec2::zeros()).unwrap();
+            let vcs = ReachableSet::new(&p, &s, 1.0)
+                .unwrap()
+                .vcs(Vec2::zeros())
+                .unwrap();
             let v = vcs.sample(rng.random(), rng.random());
             let cmd = Command::from_velocity_over_ground(v, Vec2::zeros(), s.heading);
             s = advance(&p, &s, &cmd, 1.0, Vec2::new(0.1, 0.0)).unwrap();

@@ -10,8 +10,8 @@ use searoom_sim::angle::{unit, wrap_pi};
 use searoom_sim::geometry::{cpa, d_safe};
 use searoom_sim::scenario::{AvoidanceCone, Behaviour, Bounds, NonCompliance, StaticObstacle};
 use searoom_sim::{
-    Command, CurrentConfig, CurrentVariation, Encounter, HashGrid, Other, Pose, SensorConfig, Vec2,
-    VesselPreset, WindConfig, World, colreg::assess,
+    Command, CurrentConfig, CurrentVariation, Encounter, HashGrid, OtherBody, Pose, SensorConfig,
+    Vec2, VesselPreset, WindConfig, World, colreg::assess,
 };
 
 const HOLD_NORTH: Command = Command {
@@ -277,7 +277,7 @@ fn ignoring_target_holds_course_into_a_collision_named_by_id() {
         assert!(w.targets()[0].state.heading.abs() < 1e-12);
     }
     let (k, other) = hit.expect("they collide");
-    assert_eq!(other, Other::Target { index: 0, id: 42 });
+    assert_eq!(other, OtherBody::Target { index: 0, id: 42 });
     assert!((95..=100).contains(&k), "at step {k}");
 }
 
@@ -306,7 +306,7 @@ fn collision_and_near_miss_fire_exactly_when_they_should() {
         assert_eq!(near, k >= near_from && k < hit_at, "near miss at step {k}");
         if near {
             let m = ev.near_misses()[0];
-            assert_eq!(m.other, Other::Target { index: 0, id: 1 });
+            assert_eq!(m.other, OtherBody::Target { index: 0, id: 1 });
             assert!((m.d_safe - thr).abs() < 1e-9 && m.distance < thr);
         }
     }
@@ -352,7 +352,7 @@ fn obstacle_collisions_and_near_misses_name_the_obstacle() {
             let hit = ev.collisions();
             assert_eq!(hit.len(), usize::from(k == hit_at), "{obstacle:?} step {k}");
             if let Some(c) = hit.first() {
-                assert_eq!(c.other, Other::Obstacle { index: 1 });
+                assert_eq!(c.other, OtherBody::Obstacle { index: 1 });
             }
             let near = ev.near_misses();
             assert_eq!(
@@ -401,7 +401,7 @@ fn traffic_collisions_are_reported() {
     run(&mut w, 25, |w| {
         if let Some(c) = w.events().traffic_collisions().first() {
             assert_eq!(c.target, 0);
-            assert_eq!(c.other, Other::Target { index: 1, id: 2 });
+            assert_eq!(c.other, OtherBody::Target { index: 1, id: 2 });
             seen = true;
         }
     });

@@ -50,22 +50,21 @@ pub enum StaticObstacle {
 impl StaticObstacle {
     /// Distance from `p` to the obstacle's outline (negative inside).
     pub fn signed_distance(&self, p: Vec2) -> f64 {
-        let v = |a: [f64; 2]| Vec2::new(a[0], a[1]);
         match self {
-            StaticObstacle::Disc { center, radius } => (p - v(*center)).norm() - radius,
+            StaticObstacle::Disc { center, radius } => (p - vec2(*center)).norm() - radius,
             StaticObstacle::DiscChain { points, radius } => {
                 // The laid discs cover the polyline band at least to radius * sqrt(3) / 2.
                 let mut best = f64::INFINITY;
                 for w in points.windows(2) {
-                    best = best.min(segment_distance(p, v(w[0]), v(w[1])));
+                    best = best.min(segment_distance(p, vec2(w[0]), vec2(w[1])));
                 }
                 if points.len() == 1 {
-                    best = (p - v(points[0])).norm();
+                    best = (p - vec2(points[0])).norm();
                 }
                 best - radius
             }
             StaticObstacle::Polygon { vertices } => {
-                polygon_signed_distance(p, vertices.iter().map(|&a| v(a)))
+                polygon_signed_distance(p, vertices.iter().map(|&a| vec2(a)))
             }
         }
     }
@@ -125,7 +124,8 @@ pub struct Obstacles {
     max_shield_radius: f64,
 }
 
-fn v(a: [f64; 2]) -> Vec2 {
+/// A schema position as a vector.
+fn vec2(a: [f64; 2]) -> Vec2 {
     Vec2::new(a[0], a[1])
 }
 
@@ -137,9 +137,9 @@ fn lay_chain(points: &[[f64; 2]], radius: f64, obstacle: usize, out: &mut Vec<Ob
             obstacle,
         })
     };
-    push(v(points[0]));
+    push(vec2(points[0]));
     for w in points.windows(2) {
-        let (a, b) = (v(w[0]), v(w[1]));
+        let (a, b) = (vec2(w[0]), vec2(w[1]));
         let n = ((b - a).norm() / radius).ceil().max(1.0) as usize;
         for k in 1..=n {
             push(a + (b - a) * (k as f64 / n as f64));
@@ -164,7 +164,7 @@ impl Obstacles {
                 StaticObstacle::Disc { center, radius } => {
                     let d = ObstacleDisc {
                         disc: Disc {
-                            center: v(*center),
+                            center: vec2(*center),
                             radius: *radius,
                         },
                         obstacle: i,
@@ -179,7 +179,7 @@ impl Obstacles {
                 }
                 StaticObstacle::Polygon { vertices: vs } => {
                     let start = vertices.len();
-                    vertices.extend(vs.iter().map(|&p| v(p)));
+                    vertices.extend(vs.iter().map(|&p| vec2(p)));
                     let pts = &vertices[start..];
                     let center = pts.iter().sum::<Vec2>() / pts.len() as f64;
                     let radius = pts.iter().map(|p| (p - center).norm()).fold(0.0, f64::max);

@@ -27,7 +27,7 @@
 use crate::Vec2;
 use crate::angle::wrap_pi;
 use crate::error::Result;
-use crate::vessel::reach::{Plan, Reach};
+use crate::vessel::reach::{Plan, ReachableSet};
 use crate::vessel::{Command, VesselPreset, VesselState};
 use searoom_geometry::sin_cos_small;
 
@@ -318,7 +318,7 @@ pub fn advance(
     dt: f64,
     drift: Vec2,
 ) -> Result<VesselState> {
-    let reach = Reach::new(preset, state, dt)?;
+    let reach = ReachableSet::new(preset, state, dt)?;
     Ok(execute(preset, state, &reach.plan(command), drift))
 }
 
@@ -424,7 +424,7 @@ mod tests {
                     yaw_rate: rng.random_range(-1.0..=1.0) * preset.yaw_rate_max,
                 };
                 let dt = rng.random_range(dt.0..dt.1);
-                let reach = Reach::new(preset, &s, dt).unwrap();
+                let reach = ReachableSet::new(preset, &s, dt).unwrap();
                 // Some commands beyond the reachable set, clamped by the plan.
                 let cmd = Command {
                     speed: rng.random_range(-0.5..1.2) * preset.speed_max,

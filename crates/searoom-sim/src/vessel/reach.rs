@@ -31,7 +31,7 @@ const N_CON: usize = 8;
 
 /// The reachable set of one decision interval, in speed through the water and heading change.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Reach {
+pub struct ReachableSet {
     dt: f64,
     heading0: f64,
     speed0: f64,
@@ -40,7 +40,7 @@ pub struct Reach {
     speed_hi: f64,
     delta_lo: f64,
     delta_hi: f64,
-    /// The constraints' parameters (see [`Reach::constraints`]): kept as five numbers rather
+    /// The constraints' parameters (see [`ReachableSet::constraints`]): kept as five numbers rather
     /// than the 24 of the matrix, since a world keeps its own ship's reach every step.
     k: f64,
     r1_lo: f64,
@@ -128,7 +128,7 @@ fn turn_range(k: f64, r1_lo: f64, r1_hi: f64, c_r: f64, c_d: f64) -> (f64, f64) 
     (-best(-b, -a), best(a, b))
 }
 
-impl Reach {
+impl ReachableSet {
     /// The reachable set of `state` under `preset` after `dt` seconds.
     ///
     /// A state whose yaw rate exceeds the limits (which the autopilot itself never produces)
@@ -275,7 +275,7 @@ impl Reach {
 /// leeway; zero for velocities through the water): every velocity it admits is reached at the
 /// end of the interval by [`crate::advance`] with the matching [`Command`].
 pub fn vcs(preset: &VesselPreset, state: &VesselState, dt: f64, drift: Vec2) -> Result<Vcs> {
-    Reach::new(preset, state, dt)?.vcs(drift)
+    ReachableSet::new(preset, state, dt)?.vcs(drift)
 }
 
 /// Speeds reachable after `dt` from `speed`: the acceleration limits intersected with the speed
@@ -339,7 +339,7 @@ mod tests {
     fn steady_vessel_has_a_symmetric_sector() {
         let p = VesselPreset::usv();
         let s = VesselState::new(Vec2::zeros(), 0.3, 3.0);
-        let r = Reach::new(&p, &s, 2.0).unwrap();
+        let r = ReachableSet::new(&p, &s, 2.0).unwrap();
         let (lo, hi) = r.heading_change_range();
         assert!((lo + hi).abs() < 1e-12 && hi > 0.0);
         let (mid, half) = r.heading_sector();
@@ -354,7 +354,7 @@ mod tests {
         let p = VesselPreset::large_ship();
         let mut s = VesselState::new(Vec2::zeros(), 0.0, 7.0);
         s.yaw_rate = 0.8 * p.yaw_rate_max;
-        let r = Reach::new(&p, &s, 10.0).unwrap();
+        let r = ReachableSet::new(&p, &s, 10.0).unwrap();
         let (lo, hi) = r.heading_change_range();
         assert!(
             lo > 0.0,
@@ -370,7 +370,7 @@ mod tests {
         let p = VesselPreset::usv();
         for &(speed, dt) in &[(0.0, 1.0), (4.9, 1.0), (6.0, 0.5), (2.5, 10.0)] {
             let s = VesselState::new(Vec2::zeros(), 0.0, speed);
-            let ours = Reach::new(&p, &s, dt).unwrap().speed_range();
+            let ours = ReachableSet::new(&p, &s, dt).unwrap().speed_range();
             let geo = Vcs::from_limits(0.0, speed, &p.limits(), dt, Vec2::zeros()).unwrap();
             assert_eq!(ours, geo.speed_range(), "speed {speed}, dt {dt}");
         }
@@ -435,7 +435,7 @@ mod tests {
             p.nomoto_k = rudder_factor * yaw_max / p.rudder_max;
             let mut s = VesselState::new(Vec2::zeros(), 0.0, 2.0);
             s.yaw_rate = r0_factor * yaw_max;
-            let r = Reach::new(&p, &s, dt).unwrap();
+            let r = ReachableSet::new(&p, &s, dt).unwrap();
             let (want_lo, want_hi) = turn_range_by_vertices(r.k, r.r1_lo, r.r1_hi, r.c_r, r.c_d);
             let (lo, hi) = turn_range(r.k, r.r1_lo, r.r1_hi, r.c_r, r.c_d);
             let scale = r.c_r + r.c_d;
@@ -448,7 +448,7 @@ mod tests {
     fn bad_interval_is_rejected() {
         let p = VesselPreset::usv();
         let s = VesselState::new(Vec2::zeros(), 0.0, 1.0);
-        assert!(Reach::new(&p, &s, 0.0).is_err());
-        assert!(Reach::new(&p, &s, f64::NAN).is_err());
+        assert!(ReachableSet::new(&p, &s, 0.0).is_err());
+        assert!(ReachableSet::new(&p, &s, f64::NAN).is_err());
     }
 }

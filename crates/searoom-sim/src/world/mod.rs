@@ -48,7 +48,7 @@ use crate::sea::obstacles::{ObstacleConfig, Obstacles};
 use crate::sea::spatial::{HashGrid, LINEAR_MAX};
 use crate::traffic::{BehaviourKind, Context, ShipView, Traffic, TrafficConfig};
 use crate::vessel::dynamics::execute_from;
-use crate::vessel::reach::Reach;
+use crate::vessel::reach::ReachableSet;
 use crate::vessel::sensor::{Contact, Kinematics, Sensor};
 use crate::vessel::{Command, VesselPreset, VesselState};
 
@@ -110,7 +110,7 @@ pub struct Ship {
 
 /// Who own ship (or a target) met.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Other {
+pub enum OtherBody {
     /// A target ship: its index in [`World::targets`] and its id.
     Target {
         /// Index in [`World::targets`].
@@ -129,7 +129,7 @@ pub enum Other {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Collision {
     /// With whom.
-    pub other: Other,
+    pub other: OtherBody,
     /// Centre distance to the target, or own centre to the obstacle's outline (m).
     pub distance: f64,
 }
@@ -138,7 +138,7 @@ pub struct Collision {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NearMiss {
     /// With whom.
-    pub other: Other,
+    pub other: OtherBody,
     /// Centre distance to the target, or own centre to the obstacle's outline (m).
     pub distance: f64,
     /// The eq. 4 threshold it fell below (m).
@@ -151,7 +151,7 @@ pub struct TrafficCollision {
     /// Index of the first target in [`World::targets`].
     pub target: usize,
     /// The other body (a target with a larger index, or an obstacle).
-    pub other: Other,
+    pub other: OtherBody,
 }
 
 /// Own ship and one target at the end of a step.
@@ -294,16 +294,16 @@ pub struct World {
     max_radius: f64,
     /// Own ship's reachable set for the coming interval once [`World::own_vcs_kept`] has built
     /// it, for the next step's dynamics.
-    own_reach: Option<Reach>,
+    own_reach: Option<ReachableSet>,
     /// Per ship, what every step reads besides the ship itself, in one buffer (each separate
     /// buffer costs a cache miss per step once many worlds share the caches).
-    water: Vec<Water>,
+    step_cache: Vec<ShipStepCache>,
 }
 
 /// Per ship: its heading and speed at the last refresh with what they give (reused while it
 /// holds them: most targets, most steps), whether it is anchored and its command.
 #[derive(Debug, Clone, Copy)]
-struct Water {
+struct ShipStepCache {
     heading: f64,
     speed: f64,
     /// `unit(heading)`.
@@ -316,7 +316,7 @@ struct Water {
     command: Command,
 }
 
-impl Water {
+impl ShipStepCache {
     const UNSET: Self = Self {
         heading: f64::NAN,
         speed: f64::NAN,
@@ -349,16 +349,16 @@ const STEADY_TOL: f64 = 1e-12;
 /// [`crate::advance`] (with `reach`, the ship's reachable set for `dt`, when known), with a
 /// steady ship asked to hold (yaw rate, speed and heading already those of the command, to
 /// rounding) moved along the straight line the dynamics integrate, in closed form: the result
-/// agrees with `advance` to rounding and costs no integration. `water` is the ship's
+/// agrees with `advance` to rounding and costs no integration. `cache` holds the ship's
 /// [`VesselState::velocity_through_water`] and heading unit vector, kept from the last refresh.
 fn advance_ship(
     preset: &VesselPreset,
     state: &VesselState,
-    water: &Water,
+    cache: &ShipStepCache,
     command: &Command,
     dt: f64,
     drift: Vec2,
-    reach: Option<&Reach>,
+    reach: Option<&ReachableSet>,
 ) -> VesselState {
     let steady = state.yaw_rate.abs() <= STEADY_TOL
         && (command.speed - state.speed).abs() <= STEADY_TOL * (1.0 + state.speed)
@@ -370,18 +370,18 @@ fn advance_ship(
         && state.speed <= preset.speed_max;
     if steady {
         let mut next = *state;
-        next.position += (water.velocity + drift) * dt;
+        next.position += (cache.velocity + drift) * dt;
         return next;
     }
     let reach = match reach {
         Some(r) => *r,
-        None => match Reach::new(preset, state, dt) {
+        None => match ReachableSet::new(preset, state, dt) {
             Ok(r) => r,
             Err(_) => return *state,
         },
     };
     // The kept unit is unit(heading) of this very state (refresh follows every change).
-    let unit = (water.heading == state.heading).then_some(water.unit);
+    let unit = (cache.heading == state.heading).then_some(cache.unit);
     execute_from(preset, state, unit, &reach.plan(command), drift)
 }
 
@@ -512,13 +512,15 @@ impl World {
             .max(4.0 * max_radius)
             .max(1.0);
         let limit_steps = ((scenario.time_limit / scenario.dt) - 1e-9).ceil().max(1.0) as u64;
-        let water = (0..n)
+        let step_cache = (0..n)
             .map(|i| match i.checked_sub(1) {
-                None => Water::UNSET,
-                Some(t) => Water {
+                None => ShipStepCache::UNSET,
+                Some(t) => ShipStepCache {
                     anchored: traffic.is_anchored(t),
-                    command: traffic.fixed_command(t).unwrap_or(Water::UNSET.command),
-                    ..Water::UNSET
+                    command: traffic
+                        .fixed_command(t)
+                        .unwrap_or(ShipStepCache::UNSET.command),
+                    ..ShipStepCache::UNSET
                 },
             })
             .collect();
@@ -550,7 +552,7 @@ impl World {
             grid: HashGrid::new(n, cell),
             max_radius,
             own_reach: None,
-            water,
+            step_cache,
         };
         world.refresh();
         world.evaluate(0.0);
@@ -572,14 +574,14 @@ impl World {
     fn refresh(&mut self) {
         let own_drift = self.disturbance.drift();
         let target_drift = self.target_drift();
-        for (i, (ship, water)) in self.ships.iter_mut().zip(&mut self.water).enumerate() {
-            water.update(&ship.state);
+        for (i, (ship, cache)) in self.ships.iter_mut().zip(&mut self.step_cache).enumerate() {
+            cache.update(&ship.state);
             ship.velocity = if i == 0 {
-                water.velocity + own_drift
-            } else if water.anchored {
+                cache.velocity + own_drift
+            } else if cache.anchored {
                 Vec2::zeros()
             } else {
-                water.velocity + target_drift
+                cache.velocity + target_drift
             };
         }
         self.views.clear();
@@ -612,7 +614,7 @@ impl World {
             dt: self.dt,
         };
         for &t in &self.deciding {
-            self.water[t + 1].command = self.traffic.decide(
+            self.step_cache[t + 1].command = self.traffic.decide(
                 t,
                 t + 1,
                 &self.views,
@@ -627,21 +629,21 @@ impl World {
         own.state = advance_ship(
             &own.preset,
             &own.state,
-            &self.water[0],
+            &self.step_cache[0],
             &command,
             dt,
             own_drift,
             self.own_reach.as_ref(),
         );
-        for (ship, water) in self.ships[1..].iter_mut().zip(&self.water[1..]) {
-            if water.anchored {
+        for (ship, cache) in self.ships[1..].iter_mut().zip(&self.step_cache[1..]) {
+            if cache.anchored {
                 continue;
             }
             ship.state = advance_ship(
                 &ship.preset,
                 &ship.state,
-                water,
-                &water.command,
+                cache,
+                &cache.command,
                 dt,
                 target_drift,
                 None,
@@ -690,7 +692,7 @@ impl World {
             velocity: own.velocity,
         };
         for (i, target) in ships[1..].iter().enumerate() {
-            let other = Other::Target {
+            let other = OtherBody::Target {
                 index: i,
                 id: target.id,
             };
@@ -734,7 +736,7 @@ impl World {
             let reach = d_safe_unchecked(own.radius, own.velocity.norm(), t_nm, 0.0);
             obstacles.gaps_below(own.state.position, reach, gaps);
             for &(index, gap) in gaps.iter() {
-                let other = Other::Obstacle { index };
+                let other = OtherBody::Obstacle { index };
                 if gap < own.radius {
                     events.collisions.push(Collision {
                         other,
@@ -770,7 +772,7 @@ impl World {
                         events,
                         TrafficCollision {
                             target: i - 1,
-                            other: Other::Target {
+                            other: OtherBody::Target {
                                 index: j - 1,
                                 id: sj.id,
                             },
@@ -785,7 +787,7 @@ impl World {
                         events,
                         TrafficCollision {
                             target: i - 1,
-                            other: Other::Obstacle { index },
+                            other: OtherBody::Obstacle { index },
                         },
                     );
                 }
@@ -899,12 +901,12 @@ impl World {
     }
 
     /// Own ship's reachable set for the coming interval (see [`crate::vessel::reach`]).
-    pub fn own_reach(&self) -> crate::Result<Reach> {
+    pub fn own_reach(&self) -> crate::Result<ReachableSet> {
         match self.own_reach {
             Some(r) => Ok(r),
             None => {
                 let own = &self.ships[0];
-                Reach::new(&own.preset, &own.state, self.dt)
+                ReachableSet::new(&own.preset, &own.state, self.dt)
             }
         }
     }
@@ -918,7 +920,7 @@ impl World {
             None => {
                 let own = &self.ships[0];
                 self.own_reach
-                    .insert(Reach::new(&own.preset, &own.state, self.dt)?)
+                    .insert(ReachableSet::new(&own.preset, &own.state, self.dt)?)
                     .vcs(drift)
             }
         }
@@ -927,7 +929,7 @@ impl World {
     /// `unit(heading)` of ship `ship` (own ship 0, then the targets), kept from the last state
     /// change.
     pub fn heading_unit(&self, ship: usize) -> Vec2 {
-        self.water[ship].unit
+        self.step_cache[ship].unit
     }
 
     /// Own ship's velocity over ground when it holds heading `heading` at `speed` through the

@@ -1,8 +1,8 @@
 //! The checks of one encounter (see the parent module's docs for each criterion).
 
 use super::{
-    AuditConfig, Check, EncounterVerdict, Figures, Kinematics, RULES, RuleVerdict, Span, Verdict,
-    applicable_rules, at_risk, relative,
+    AuditConfig, Check, EncounterExtent, EncounterVerdict, Figures, Kinematics, RULES, RuleVerdict,
+    Verdict, applicable_rules, at_risk, relative,
 };
 use crate::angle::{course_difference, relative_bearing, unit, wrap_pi};
 use crate::colreg::Encounter;
@@ -25,7 +25,7 @@ struct Judge<'a> {
     own: &'a Kinematics,
     tgt: &'a Kinematics,
     c: &'a AuditConfig,
-    span: Span,
+    extent: EncounterExtent,
     fig: Figures,
     checks: Vec<Check>,
 }
@@ -41,7 +41,7 @@ impl Judge<'_> {
     }
 
     fn give_way(&mut self, k_pass: usize) {
-        let s = self.span;
+        let s = self.extent;
         let (own, c) = (self.own, self.c);
         let h0 = own.heading[s.k0];
         let s0 = own.speed[s.k0];
@@ -158,7 +158,7 @@ impl Judge<'_> {
 
     /// Rule 15: own ship must not cross the stand-on ship's course line ahead of her.
     fn astern(&mut self) {
-        let s = self.span;
+        let s = self.extent;
         let (own, tgt) = (self.own, self.tgt);
         let frame = |k: usize| {
             let d = own.p[k] - tgt.p[k];
@@ -193,7 +193,7 @@ impl Judge<'_> {
     }
 
     fn stand_on(&mut self, k_pass: usize, excused: &[bool]) {
-        let s = self.span;
+        let s = self.extent;
         let (own, tgt, c) = (self.own, self.tgt, self.c);
         let deadline = self.fig.deadline_t;
         let k17 = (s.k0..=s.k_end).find(|&k| {
@@ -291,10 +291,10 @@ pub(super) fn judge(
     own: &Kinematics,
     tgt: &Kinematics,
     c: &AuditConfig,
-    span: Span,
+    extent: EncounterExtent,
     excused: &[bool],
 ) -> EncounterVerdict {
-    let s = span;
+    let s = extent;
     let collision_distance = own.radius + tgt.radius;
     let (mut k_pass, mut min_range) = (s.k0, f64::INFINITY);
     for k in s.k0..=s.k_end {
@@ -326,7 +326,7 @@ pub(super) fn judge(
         own,
         tgt,
         c,
-        span,
+        extent,
         fig,
         checks: Vec::new(),
     };

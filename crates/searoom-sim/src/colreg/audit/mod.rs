@@ -422,7 +422,7 @@ fn at_risk(r: &Relative, d_pass: f64, horizon: f64) -> bool {
 
 /// An encounter's extent, before judging.
 #[derive(Debug, Clone, Copy)]
-struct Span {
+struct EncounterExtent {
     target: usize,
     role: Encounter,
     k0: usize,
@@ -433,13 +433,13 @@ struct Span {
     onset: Relative,
 }
 
-fn spans(
+fn encounter_extents(
     t: &[f64],
     own: &Kinematics,
     tgt: &Kinematics,
     target: usize,
     c: &AuditConfig,
-) -> Vec<Span> {
+) -> Vec<EncounterExtent> {
     let colreg = super::ColregConfig {
         head_on_half_width_deg: c.head_on_half_width_deg,
         stern_sector_deg: c.stern_sector_deg,
@@ -447,12 +447,12 @@ fn spans(
     };
     let collision = own.radius + tgt.radius;
     let mut out = Vec::new();
-    let mut open: Option<Span> = None;
+    let mut open: Option<EncounterExtent> = None;
     let mut clear_for = 0.0;
     for k in 0..t.len() {
         let present = own.present[k] && tgt.present[k];
         if let Some(mut s) = open {
-            let close = |mut s: Span, k_end: usize, end: EndReason| {
+            let close = |mut s: EncounterExtent, k_end: usize, end: EndReason| {
                 s.k_end = k_end;
                 s.end = end;
                 s
@@ -506,7 +506,7 @@ fn spans(
         }
         let bearing = relative_bearing(own.p[k], own.heading[k], tgt.p[k]).to_degrees();
         let cd = course_difference(own.heading[k], tgt.heading[k]).to_degrees();
-        let s = Span {
+        let s = EncounterExtent {
             target,
             role: classify_sector(bearing, cd, &colreg),
             k0: k,
@@ -518,7 +518,7 @@ fn spans(
         };
         clear_for = 0.0;
         if collided {
-            out.push(Span {
+            out.push(EncounterExtent {
                 end: EndReason::Collision,
                 ..s
             });
@@ -551,25 +551,25 @@ pub fn audit(
         .iter()
         .map(|tr| Kinematics::new(t, tr, "targets"))
         .collect::<Result<Vec<_>>>()?;
-    let mut all: Vec<Span> = tgts
+    let mut all: Vec<EncounterExtent> = tgts
         .iter()
         .enumerate()
-        .flat_map(|(j, tg)| spans(t, &own_k, tg, j, config))
+        .flat_map(|(j, tg)| encounter_extents(t, &own_k, tg, j, config))
         .collect();
     all.sort_by_key(|s| (s.k0, s.target));
     let n = t.len();
     Ok(all
         .iter()
-        .map(|span| {
+        .map(|extent| {
             // Samples in which own ship gives way to another target.
             let mut excused = vec![false; n];
             for o in all
                 .iter()
-                .filter(|o| o.target != span.target && o.role.is_give_way())
+                .filter(|o| o.target != extent.target && o.role.is_give_way())
             {
                 excused[o.k0..=o.k_end].fill(true);
             }
-            judge(t, &own_k, &tgts[span.target], config, *span, &excused)
+            judge(t, &own_k, &tgts[extent.target], config, *extent, &excused)
         })
         .collect())
 }

@@ -285,7 +285,7 @@ pub struct ImazuTarget {
     pub speed_ratio: f64,
 }
 
-const fn it(bearing_deg: f64, course_deg: f64, speed_ratio: f64) -> ImazuTarget {
+const fn imazu_target(bearing_deg: f64, course_deg: f64, speed_ratio: f64) -> ImazuTarget {
     ImazuTarget {
         bearing_deg,
         course_deg,
@@ -295,67 +295,88 @@ const fn it(bearing_deg: f64, course_deg: f64, speed_ratio: f64) -> ImazuTarget 
 
 /// The 22 Imazu problems, case `n` at index `n - 1` (see the module docs for the source).
 pub const IMAZU_CASES: [&[ImazuTarget]; 22] = [
-    &[it(0.0, 180.0, 1.0)],
-    &[it(45.0, 270.0, 1.0)],
-    &[it(0.0, 0.0, 0.7)],
-    &[it(292.5, 45.0, 1.0)],
-    &[it(0.0, 180.0, 1.0), it(45.0, 270.0, 1.0)],
-    &[it(85.0, 350.0, 1.0), it(67.5, 315.0, 1.0)],
-    &[it(0.0, 0.0, 0.7), it(67.5, 315.0, 1.0)],
-    &[it(0.0, 180.0, 1.0), it(45.0, 270.0, 1.0)],
-    &[it(75.0, 330.0, 1.0), it(45.0, 270.0, 1.0)],
-    &[it(45.0, 270.0, 1.0), it(277.5, 15.0, 1.0)],
-    &[it(315.0, 90.0, 1.0), it(75.0, 330.0, 1.0)],
-    &[it(67.5, 315.0, 1.0), it(85.0, 350.0, 1.0)],
+    &[imazu_target(0.0, 180.0, 1.0)],
+    &[imazu_target(45.0, 270.0, 1.0)],
+    &[imazu_target(0.0, 0.0, 0.7)],
+    &[imazu_target(292.5, 45.0, 1.0)],
     &[
-        it(0.0, 180.0, 1.0),
-        it(275.0, 10.0, 1.0),
-        it(292.5, 45.0, 1.0),
+        imazu_target(0.0, 180.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
     ],
     &[
-        it(85.0, 350.0, 1.0),
-        it(67.5, 315.0, 1.0),
-        it(45.0, 270.0, 1.0),
+        imazu_target(85.0, 350.0, 1.0),
+        imazu_target(67.5, 315.0, 1.0),
+    ],
+    &[imazu_target(0.0, 0.0, 0.7), imazu_target(67.5, 315.0, 1.0)],
+    &[
+        imazu_target(0.0, 180.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
     ],
     &[
-        it(0.0, 0.0, 0.7),
-        it(67.5, 315.0, 1.0),
-        it(45.0, 270.0, 1.0),
+        imazu_target(75.0, 330.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
     ],
     &[
-        it(292.5, 45.0, 1.0),
-        it(315.0, 90.0, 1.0),
-        it(45.0, 270.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
+        imazu_target(277.5, 15.0, 1.0),
     ],
     &[
-        it(0.0, 0.0, 0.7),
-        it(275.0, 10.0, 1.0),
-        it(67.5, 315.0, 1.0),
+        imazu_target(315.0, 90.0, 1.0),
+        imazu_target(75.0, 330.0, 1.0),
     ],
     &[
-        it(22.5, 225.0, 1.0),
-        it(82.5, 345.0, 1.0),
-        it(75.0, 330.0, 1.0),
+        imazu_target(67.5, 315.0, 1.0),
+        imazu_target(85.0, 350.0, 1.0),
     ],
     &[
-        it(277.5, 15.0, 1.0),
-        it(82.5, 345.0, 1.0),
-        it(22.5, 225.0, 1.0),
+        imazu_target(0.0, 180.0, 1.0),
+        imazu_target(275.0, 10.0, 1.0),
+        imazu_target(292.5, 45.0, 1.0),
     ],
     &[
-        it(0.0, 0.0, 0.7),
-        it(82.5, 345.0, 1.0),
-        it(45.0, 270.0, 1.0),
+        imazu_target(85.0, 350.0, 1.0),
+        imazu_target(67.5, 315.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
     ],
     &[
-        it(82.5, 345.0, 1.0),
-        it(277.5, 15.0, 1.0),
-        it(45.0, 270.0, 1.0),
+        imazu_target(0.0, 0.0, 0.7),
+        imazu_target(67.5, 315.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
     ],
     &[
-        it(0.0, 0.0, 0.7),
-        it(67.5, 315.0, 1.0),
-        it(45.0, 270.0, 1.0),
+        imazu_target(292.5, 45.0, 1.0),
+        imazu_target(315.0, 90.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
+    ],
+    &[
+        imazu_target(0.0, 0.0, 0.7),
+        imazu_target(275.0, 10.0, 1.0),
+        imazu_target(67.5, 315.0, 1.0),
+    ],
+    &[
+        imazu_target(22.5, 225.0, 1.0),
+        imazu_target(82.5, 345.0, 1.0),
+        imazu_target(75.0, 330.0, 1.0),
+    ],
+    &[
+        imazu_target(277.5, 15.0, 1.0),
+        imazu_target(82.5, 345.0, 1.0),
+        imazu_target(22.5, 225.0, 1.0),
+    ],
+    &[
+        imazu_target(0.0, 0.0, 0.7),
+        imazu_target(82.5, 345.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
+    ],
+    &[
+        imazu_target(82.5, 345.0, 1.0),
+        imazu_target(277.5, 15.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
+    ],
+    &[
+        imazu_target(0.0, 0.0, 0.7),
+        imazu_target(67.5, 315.0, 1.0),
+        imazu_target(45.0, 270.0, 1.0),
     ],
 ];
 
@@ -377,8 +398,8 @@ pub fn generate(
     params: &FamilyParams,
 ) -> Result<Scenario, ScenarioError> {
     params.validate()?;
-    let scale = Scale::of(&params.own_preset);
-    let mut g = Gen {
+    let scale = PresetScale::of(&params.own_preset);
+    let mut g = ScenarioBuilder {
         rng: Xoshiro256PlusPlus::seed_from_u64(seed),
         scale: &scale,
     };
@@ -510,7 +531,7 @@ fn pick_behaviour(kind: TargetBehaviour, rng: &mut Xoshiro256PlusPlus) -> Behavi
     }
 }
 
-fn rough(scale: &Scale, rng: &mut Xoshiro256PlusPlus) -> (DisturbanceConfig, SensorConfig) {
+fn rough(scale: &PresetScale, rng: &mut Xoshiro256PlusPlus) -> (DisturbanceConfig, SensorConfig) {
     let current =
         unit(rng.random_range(0.0..TAU)) * rng.random_range(scale.current.0..=scale.current.1);
     let amplitude = 0.25 * current.norm();
@@ -539,7 +560,7 @@ fn rough(scale: &Scale, rng: &mut Xoshiro256PlusPlus) -> (DisturbanceConfig, Sen
 }
 
 /// The numbers that differ between own-ship presets (see the module docs).
-struct Scale {
+struct PresetScale {
     preset: &'static str,
     length: f64,
     collision_radius: f64,
@@ -557,7 +578,7 @@ struct Scale {
     sensor_range: f64,
 }
 
-impl Scale {
+impl PresetScale {
     fn of(preset: &str) -> Self {
         if preset == "large_ship" {
             let p = VesselPreset::large_ship();
@@ -616,16 +637,24 @@ struct Layout {
     detail: String,
 }
 
-struct Gen<'a> {
+/// A family's scenario in the making: the seeded draws and the own-ship preset's scale.
+struct ScenarioBuilder<'a> {
     rng: Xoshiro256PlusPlus,
-    scale: &'a Scale,
+    scale: &'a PresetScale,
 }
 
-fn arr(v: Vec2) -> [f64; 2] {
+/// A position as the scenario schema holds it.
+fn to_point(v: Vec2) -> [f64; 2] {
     [v.x, v.y]
 }
 
-fn ship(scale: &Scale, id: Option<u32>, position: Vec2, heading: f64, speed: f64) -> ShipSpec {
+fn ship(
+    scale: &PresetScale,
+    id: Option<u32>,
+    position: Vec2,
+    heading: f64,
+    speed: f64,
+) -> ShipSpec {
     ShipSpec {
         id,
         name: None,
@@ -633,7 +662,7 @@ fn ship(scale: &Scale, id: Option<u32>, position: Vec2, heading: f64, speed: f64
         custom: None,
         length: None,
         beam: None,
-        position: arr(position),
+        position: to_point(position),
         heading,
         speed,
     }
@@ -671,7 +700,7 @@ fn deg(x: f64) -> f64 {
     x.to_radians()
 }
 
-impl Gen<'_> {
+impl ScenarioBuilder<'_> {
     fn uniform(&mut self, range: (f64, f64)) -> f64 {
         self.rng.random_range(range.0..=range.1)
     }
@@ -722,7 +751,7 @@ impl Gen<'_> {
         Layout {
             own: OwnShipSpec {
                 ship: ship(s, None, own, own_heading, v_own),
-                goal: arr(goal),
+                goal: to_point(goal),
                 goal_radius: s.goal_radius,
             },
             targets: vec![target],
@@ -777,7 +806,7 @@ impl Gen<'_> {
         Ok(Layout {
             own: OwnShipSpec {
                 ship: ship(s, None, own, own_heading, v_own),
-                goal: arr(goal),
+                goal: to_point(goal),
                 goal_radius: s.goal_radius,
             },
             targets,
@@ -795,7 +824,11 @@ impl Gen<'_> {
         let (sin, cos) = rotation.sin_cos();
         // Layout frame: breakwater along x at y = 0, basin to the south; scaled, then rotated.
         let at = |x: f64, y: f64| Vec2::new(k * (cos * x - sin * y), k * (sin * x + cos * y));
-        let pts = |p: &[(f64, f64)]| p.iter().map(|&(x, y)| arr(at(x, y))).collect::<Vec<_>>();
+        let pts = |p: &[(f64, f64)]| {
+            p.iter()
+                .map(|&(x, y)| to_point(at(x, y)))
+                .collect::<Vec<_>>()
+        };
         let width = self.uniform((25.0, 50.0));
         let centre = self.uniform((-80.0, 80.0));
         let r = 4.0;
@@ -843,7 +876,7 @@ impl Gen<'_> {
         for y in [40.0, 100.0] {
             for x in [centre - half, centre + half] {
                 obstacles.push(StaticObstacle::Disc {
-                    center: arr(at(x, y)),
+                    center: to_point(at(x, y)),
                     radius: k,
                 });
             }
@@ -895,7 +928,7 @@ impl Gen<'_> {
             let far = |q: (f64, f64)| (q.0 - p.0).hypot(q.1 - p.1) >= 30.0;
             if (x - centre).abs() > 0.5 * width + 20.0 && far(goal_local) && far(inbound_local) {
                 obstacles.push(StaticObstacle::Disc {
-                    center: arr(at(x, y)),
+                    center: to_point(at(x, y)),
                     radius: 1.5 * k,
                 });
                 laid += 1;
@@ -911,7 +944,7 @@ impl Gen<'_> {
         Layout {
             own: OwnShipSpec {
                 ship: ship(s, None, own, own_heading, v_own),
-                goal: arr(goal),
+                goal: to_point(goal),
                 goal_radius: s.goal_radius,
             },
             targets,
