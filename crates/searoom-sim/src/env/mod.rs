@@ -23,44 +23,48 @@
 //! Stepping before [`Env::reset`] or after the end is an error.
 //!
 //! Nothing allocates in [`Env::step`]; [`Env::reset`] builds the world and sizes the buffers.
+//!
+//! Here: the configuration, the errors, [`Env`] and the orchestration of one step. Beside it:
+//! `action` (action spaces), `filter` (the filter seam), [`observation`] (layout and writer),
+//! [`reward`] (terms and weights), `scoring` (the step's terms and the COLREG memory), `state`
+//! (the true-state export). Uses `world`, `shield`, `scenario`, `traffic`, `colreg`, `vessel`
+//! and the shared files; only `batch` and the crate root use `env`.
 
+mod action;
+mod filter;
 pub mod observation;
 pub mod reward;
+mod scoring;
+mod state;
+
+pub use action::{
+    Action, ActionKind, DISCRETE_ACTIONS, Manoeuvre, continuous_velocity, discrete_velocity,
+};
+pub use filter::{
+    ContactDisc, FilterInput, FilterReport, StaticDisc, Unshielded, VelocityFilter,
+    min_ttc_unshielded,
+};
+use scoring::ColregMemory;
+pub use state::EnvState;
 
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use searoom_geometry::{Vcs, VelocityObstacle, ttc_unchecked};
+use searoom_geometry::Vcs;
 
 use crate::Vec2;
-use crate::angle::wrap_pi;
 use crate::bounds::{MAX_RANGE, MIN_SENSING_RANGE};
 use crate::colreg::Encounter;
-use crate::env::observation::{
-    Candidate, OWN_FEATURES, OwnFeatures, SLOT_FEATURES, Scales, observation_len, write_own,
-    write_slot,
-};
+use crate::env::observation::{Candidate, observation_len};
 use crate::env::reward::{ColregRewardConfig, RewardTerms, RewardWeights, RuleViolations};
 use crate::error::SimError;
 use crate::scenario::{Scenario, ScenarioError};
-use crate::shield::{OwnKinematics, Shield};
 use crate::traffic::BehaviourKind;
 use crate::world::{PairReport, ShipRole, World};
 
 /// Largest number of observation slots.
 pub const MAX_K: usize = 1024;
-
-/// Which action space the environment takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActionKind {
-    /// `[a_speed, a_heading]` in `[-1, 1]^2`.
-    #[default]
-    Continuous,
-    /// An index into [`DISCRETE_ACTIONS`].
-    Discrete,
-}
 
 /// Environment parameters; every field has a default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -123,76 +127,6 @@ impl EnvConfig {
         observation_len(self.k_obstacles)
     }
 }
-
-/// One action.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Action {
-    /// `[a_speed, a_heading]`, each in `[-1, 1]`.
-    Continuous([f64; 2]),
-    /// An index into [`DISCRETE_ACTIONS`].
-    Discrete(usize),
-}
-
-impl Action {
-    /// Checks the action against an environment taking `kind` actions, as [`Env::step`] does;
-    /// a batch checks every action this way before it steps any environment.
-    pub fn validate(&self, kind: ActionKind) -> Result<(), EnvError> {
-        match (kind, *self) {
-            (ActionKind::Continuous, Action::Continuous(a)) => check_continuous(a),
-            (ActionKind::Discrete, Action::Discrete(index)) => {
-                if index < DISCRETE_ACTIONS.len() {
-                    Ok(())
-                } else {
-                    Err(EnvError::UnknownDiscreteAction { index })
-                }
-            }
-            (expected, _) => Err(EnvError::WrongActionKind { expected }),
-        }
-    }
-}
-
-fn check_continuous(action: [f64; 2]) -> Result<(), EnvError> {
-    for (index, &a) in action.iter().enumerate() {
-        if !a.is_finite() {
-            return Err(EnvError::NonFiniteAction { index });
-        }
-        if !(-1.0..=1.0).contains(&a) {
-            return Err(EnvError::ActionOutOfRange { index, value: a });
-        }
-    }
-    Ok(())
-}
-
-/// A discrete manoeuvre: heading and speed relative to holding the present ones.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Manoeuvre {
-    /// Name.
-    pub name: &'static str,
-    /// Heading: `None` holds; `Some(f)` moves by `f` times the VCS half-width from the held
-    /// heading (positive to port, counter-clockwise), clamped into the VCS.
-    pub turn: Option<f64>,
-    /// Speed: -1 the slowest reachable, 0 hold, +1 the fastest reachable.
-    pub speed: i8,
-}
-
-const fn manoeuvre(name: &'static str, turn: Option<f64>, speed: i8) -> Manoeuvre {
-    Manoeuvre { name, turn, speed }
-}
-
-/// The discrete action set. "Small" is a third of the reachable turn, "large" the whole of it
-/// (the VCS edge); "faster" and "slower" the fastest and slowest reachable speed (hardest
-/// braking: there is no separate stop, since the VCS bounds what one interval can shed).
-pub const DISCRETE_ACTIONS: [Manoeuvre; 9] = [
-    manoeuvre("hold", None, 0),
-    manoeuvre("starboard_small", Some(-1.0 / 3.0), 0),
-    manoeuvre("starboard_large", Some(-2.0), 0),
-    manoeuvre("port_small", Some(1.0 / 3.0), 0),
-    manoeuvre("port_large", Some(2.0), 0),
-    manoeuvre("faster", None, 1),
-    manoeuvre("slower", None, -1),
-    manoeuvre("starboard_large_slower", Some(-2.0), -1),
-    manoeuvre("port_large_slower", Some(2.0), -1),
-];
 
 /// Why the environment rejected a call.
 #[derive(Debug, Clone, PartialEq)]
@@ -284,152 +218,6 @@ impl From<ScenarioError> for EnvError {
 impl From<SimError> for EnvError {
     fn from(e: SimError) -> Self {
         EnvError::Sim(e)
-    }
-}
-
-/// The velocity over ground a continuous action commands in `vcs` (see the module docs).
-pub fn continuous_velocity(vcs: &Vcs, action: [f64; 2]) -> Result<Vec2, EnvError> {
-    check_continuous(action)?;
-    let (lo, hi) = vcs.speed_range();
-    // Written so that +-1 give the bounds exactly.
-    let speed = 0.5 * ((1.0 - action[0]) * lo + (1.0 + action[0]) * hi);
-    Ok(vcs.velocity(speed, action[1] * vcs.half_width()))
-}
-
-/// The velocity over ground a discrete action commands in `vcs`, for a ship at `heading` and
-/// `speed` through the water.
-pub fn discrete_velocity(
-    vcs: &Vcs,
-    heading: f64,
-    speed: f64,
-    index: usize,
-) -> Result<Vec2, EnvError> {
-    let m = DISCRETE_ACTIONS
-        .get(index)
-        .ok_or(EnvError::UnknownDiscreteAction { index })?;
-    let (lo, hi) = vcs.speed_range();
-    let hw = vcs.half_width();
-    let hold = wrap_pi(heading - vcs.heading()).clamp(-hw, hw);
-    let offset = match m.turn {
-        None => hold,
-        Some(f) => (hold + f * hw).clamp(-hw, hw),
-    };
-    let s = match m.speed {
-        0 => speed.clamp(lo, hi),
-        s if s > 0 => hi,
-        _ => lo,
-    };
-    Ok(vcs.velocity(s, offset))
-}
-
-/// The filter sees contacts and static discs in the shield's own types.
-pub use crate::shield::{ContactDisc, StaticDisc};
-
-/// What a velocity filter is given each step (everything over ground).
-#[derive(Debug, Clone, Copy)]
-pub struct FilterInput<'a> {
-    /// The velocity the action commands (inside `vcs`).
-    pub commanded: Vec2,
-    /// Own position (m).
-    pub position: Vec2,
-    /// Own present velocity over ground (m/s).
-    pub velocity: Vec2,
-    /// Own collision radius (m).
-    pub radius: f64,
-    /// Own VCS for the coming interval, over ground.
-    pub vcs: &'a Vcs,
-    /// Every sensed contact.
-    pub contacts: &'a [ContactDisc],
-    /// Own ship's held encounter role per contact.
-    pub roles: &'a [Option<Encounter>],
-    /// Static shield discs within the sensing range.
-    pub statics: &'a [StaticDisc],
-    /// The world, for anything else a filter needs.
-    pub world: &'a World,
-}
-
-/// What a velocity filter did in one step: the shield's report (the unshielded filter fills
-/// it too, so shielded and unshielded runs report on one scale).
-pub use crate::shield::ShieldReport as FilterReport;
-
-/// Turns the commanded velocity into the executed one: the shield's place in the step.
-pub trait VelocityFilter {
-    /// Called by [`Env::reset`] before the first step of an episode.
-    fn reset(&mut self) {}
-
-    /// Filters one step's command. Must not allocate once warmed up.
-    fn filter(&mut self, input: &FilterInput<'_>) -> Result<FilterReport, SimError>;
-}
-
-/// Minimum TTC of `u` against the plain, untruncated VO of every contact and static disc.
-pub fn min_ttc_unshielded(u: Vec2, input: &FilterInput<'_>) -> Result<f64, SimError> {
-    let mut t = f64::INFINITY;
-    for c in input.contacts {
-        let vo = VelocityObstacle::vo(
-            c.position - input.position,
-            c.velocity,
-            input.radius + c.radius,
-            f64::INFINITY,
-        )?;
-        t = t.min(vo.time_to_collision(u));
-    }
-    for s in input.statics {
-        let vo = VelocityObstacle::vo(
-            s.center - input.position,
-            Vec2::zeros(),
-            input.radius + s.radius,
-            f64::INFINITY,
-        )?;
-        t = t.min(vo.time_to_collision(u));
-    }
-    Ok(t)
-}
-
-/// No shield: the command is executed as it is; the TTCs are still reported.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Unshielded;
-
-impl VelocityFilter for Unshielded {
-    fn filter(&mut self, input: &FilterInput<'_>) -> Result<FilterReport, SimError> {
-        let ttc = min_ttc_unshielded(input.commanded, input)?;
-        Ok(FilterReport {
-            intervened: false,
-            commanded: input.commanded,
-            executed: input.commanded,
-            correction: 0.0,
-            infeasible: false,
-            rules_relaxed: false,
-            stand_on_held: false,
-            min_ttc_before: ttc,
-            min_ttc_after: ttc,
-            cones: 0,
-            rules: 0,
-        })
-    }
-}
-
-/// The VO safety shield in the environment's step (mode `off` passes the command through).
-impl VelocityFilter for Shield {
-    fn reset(&mut self) {
-        Shield::reset(self);
-    }
-
-    fn filter(&mut self, input: &FilterInput<'_>) -> Result<FilterReport, SimError> {
-        self.set_bounds(input.world.bounds().map(|b| (b.min, b.max)));
-        let own = OwnKinematics {
-            position: input.position,
-            velocity_over_ground: input.velocity,
-            radius: input.radius,
-        };
-        Shield::filter(
-            self,
-            input.commanded,
-            &own,
-            input.vcs,
-            input.contacts,
-            input.statics,
-            input.roles,
-        )
     }
 }
 
@@ -535,74 +323,11 @@ pub fn encounter_code(e: Encounter) -> u8 {
     Encounter::ALL.iter().position(|&x| x == e).unwrap_or(0) as u8
 }
 
-/// The true state of every ship and obstacle, as flat arrays (ships: own ship first, then the
-/// targets in scenario order).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct EnvState {
-    /// Simulated time (s).
-    pub time: f64,
-    /// Scenario ids.
-    pub ship_id: Vec<u32>,
-    /// Codes of [`SHIP_ROLE_NAMES`].
-    pub ship_role: Vec<u8>,
-    /// Own ship's held encounter role with each ship ([`encounter_code`]; 0 for own ship).
-    pub ship_encounter: Vec<u8>,
-    /// Position east (m).
-    pub x: Vec<f64>,
-    /// Position north (m).
-    pub y: Vec<f64>,
-    /// Heading (rad, ENU).
-    pub heading: Vec<f64>,
-    /// Speed through the water (m/s).
-    pub speed: Vec<f64>,
-    /// Yaw rate (rad/s, counter-clockwise positive).
-    pub yaw_rate: Vec<f64>,
-    /// Velocity over ground east (m/s).
-    pub vx: Vec<f64>,
-    /// Velocity over ground north (m/s).
-    pub vy: Vec<f64>,
-    /// Length overall (m).
-    pub length: Vec<f64>,
-    /// Beam (m).
-    pub beam: Vec<f64>,
-    /// Collision radius (m).
-    pub radius: Vec<f64>,
-    /// Outline discs (buoys and chain discs): the scenario obstacle each belongs to.
-    pub disc_obstacle: Vec<u32>,
-    /// Their centres east (m).
-    pub disc_x: Vec<f64>,
-    /// Their centres north (m).
-    pub disc_y: Vec<f64>,
-    /// Their radii (m).
-    pub disc_radius: Vec<f64>,
-    /// Polygon obstacles: the scenario obstacle of each.
-    pub polygon_obstacle: Vec<u32>,
-    /// Vertex offsets: polygon `i` has vertices `polygon_start[i]..polygon_start[i + 1]`.
-    pub polygon_start: Vec<u32>,
-    /// Vertices east (m).
-    pub polygon_x: Vec<f64>,
-    /// Vertices north (m).
-    pub polygon_y: Vec<f64>,
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Status {
     NotReset,
     Running,
     Over,
-}
-
-/// The per-episode bookkeeping of the COLREG terms.
-#[derive(Debug, Clone, Default)]
-struct ColregMemory {
-    /// Own heading when the present run of give-way roles began.
-    give_way_ref: Option<f64>,
-    /// Own heading and speed when the present run of stand-on roles began.
-    stand_on_ref: Option<(f64, f64)>,
-    /// Per target: Rule 17 has applied since its stand-on role began.
-    rule17: Vec<bool>,
-    /// Per target: which side of the target's heading line own ship is on (`det`, > 0 port).
-    side: Vec<f64>,
 }
 
 /// One environment. `F` is the velocity filter (the shield's place).
@@ -876,352 +601,5 @@ impl<F: VelocityFilter> Env<F> {
             filter: report,
             events,
         })
-    }
-
-    /// Which side of each target's heading line own ship is on now.
-    fn update_sides(&mut self) {
-        let Some(world) = &self.world else { return };
-        let p = world.own().state.position;
-        for (i, (side, t)) in self.memory.side.iter_mut().zip(world.targets()).enumerate() {
-            let u = world.heading_unit(i + 1);
-            let d = p - t.state.position;
-            *side = u.x * d.y - u.y * d.x;
-        }
-    }
-
-    /// The step's unweighted reward terms and violations; the world's previous pairs and
-    /// `self.memory.side` still hold the state at the start of the step.
-    fn score(
-        &mut self,
-        before: &crate::VesselState,
-        goal_before: f64,
-        report: &FilterReport,
-    ) -> (RewardTerms, RuleViolations) {
-        let Some(world) = &self.world else {
-            return Default::default();
-        };
-        let cr = &self.config.colreg_rewards;
-        let ev = world.events();
-        let own = world.own();
-        let after = own.state;
-        let speed_max = own.preset.speed_max.max(1e-9);
-        let mut t = RewardTerms {
-            progress: (goal_before - ev.goal_distance()) / (speed_max * world.dt()),
-            goal: if ev.goal_reached() { 1.0 } else { 0.0 },
-            collision: if ev.collided() { -1.0 } else { 0.0 },
-            out_of_bounds: if ev.out_of_bounds() { -1.0 } else { 0.0 },
-            shield: -report.correction / speed_max,
-            smoothness: -(report.commanded - self.prev_commanded).norm() / speed_max,
-            ..Default::default()
-        };
-        t.near_miss = ev
-            .near_misses()
-            .iter()
-            .map(|n| -((n.d_safe - n.distance) / n.d_safe.max(1e-9)).clamp(0.0, 1.0))
-            .fold(0.0, f64::min);
-
-        let mut v = RuleViolations::default();
-        let clear = cr.clear_turn_deg.to_radians();
-        let tol = cr.port_tolerance_deg.to_radians();
-        let dh = wrap_pi(after.heading - before.heading);
-        let port_excess = (dh - tol).max(0.0);
-        let t_max = world.colreg().t_max;
-        let act_tcpa = cr
-            .stand_on_act_tcpa
-            .unwrap_or(world.config().traffic.stand_on_act_tcpa);
-
-        // Give-way and head-on roles held before CPA.
-        let (mut head_on, mut crossing, mut tcpa_min) = (false, false, f64::INFINITY);
-        let pairs_before = world.previous_pairs();
-        for p in pairs_before {
-            if p.tcpa > 0.0 {
-                match p.encounter {
-                    Encounter::HeadOn => head_on = true,
-                    Encounter::CrossingGiveWay => crossing = true,
-                    _ => continue,
-                }
-                tcpa_min = tcpa_min.min(p.tcpa);
-            }
-        }
-        if head_on || crossing {
-            let reference = *self.memory.give_way_ref.get_or_insert(before.heading);
-            let a_before = -wrap_pi(before.heading - reference);
-            let a_after = -wrap_pi(after.heading - reference);
-            let early = (tcpa_min / (cr.early_fraction * t_max)).clamp(0.0, 1.0);
-            t.give_way_starboard =
-                early * (a_after.min(clear) - a_before.max(0.0)).max(0.0) / clear;
-            t.give_way_port = -port_excess / clear;
-            v.rule14 = head_on && port_excess > 0.0;
-            v.rule16 = crossing && port_excess > 0.0;
-        } else {
-            self.memory.give_way_ref = None;
-        }
-
-        // Crossing ahead of a crossing give-way target: a change of side of its heading line
-        // while ahead of it.
-        let p_own = after.position;
-        for (i, ((p, target), side_before)) in pairs_before
-            .iter()
-            .zip(world.targets())
-            .zip(&self.memory.side)
-            .enumerate()
-        {
-            if p.encounter != Encounter::CrossingGiveWay {
-                continue;
-            }
-            // The world keeps unit(heading) of the state it stepped to.
-            let u = world.heading_unit(i + 1);
-            let d = p_own - target.state.position;
-            let side_after = u.x * d.y - u.y * d.x;
-            if (side_after > 0.0) != (*side_before > 0.0) && u.dot(&d) > 0.0 {
-                t.crossing_ahead -= 1.0;
-                v.rule15 = true;
-            }
-        }
-
-        // Stand-on roles before Rule 17 applies.
-        let mut standing = false;
-        for (p, latched) in pairs_before.iter().zip(self.memory.rule17.iter_mut()) {
-            if !p.encounter.is_stand_on() {
-                *latched = false;
-                continue;
-            }
-            if p.risk && p.tcpa <= act_tcpa {
-                *latched = true;
-            }
-            standing |= !*latched && p.tcpa > 0.0;
-        }
-        if standing {
-            let (h_ref, s_ref) = *self
-                .memory
-                .stand_on_ref
-                .get_or_insert((before.heading, before.speed));
-            let dev = wrap_pi(after.heading - h_ref).abs() / cr.keep_heading_deg.to_radians()
-                + (after.speed - s_ref).abs() / (cr.keep_speed_fraction * speed_max);
-            t.stand_on = 1.0 - dev.min(2.0);
-            v.rule17 = dev > 1.0;
-        } else {
-            self.memory.stand_on_ref = None;
-        }
-        (t, v)
-    }
-
-    /// Refreshes the VCS, the filter's inputs and writes the observation.
-    fn observe(&mut self, out: &mut [f32]) -> Result<(), EnvError> {
-        let vcs = self
-            .world
-            .as_mut()
-            .ok_or(EnvError::NotReset)?
-            .own_vcs_kept()?;
-        let world = self.world.as_ref().ok_or(EnvError::NotReset)?;
-        let own = world.own();
-        let (own_p, own_v) = (own.state.position, own.velocity);
-        let range = self.range;
-        let colreg = world.colreg();
-        let (t_max, d_min) = (colreg.t_max, colreg.d_min);
-        let pairs = world.events().pairs();
-
-        self.contacts.clear();
-        self.roles.clear();
-        self.candidates.clear();
-        for c in world.contacts() {
-            let target = &world.targets()[c.index];
-            let encounter = pairs.get(c.index).map_or(Encounter::None, |p| p.encounter);
-            self.contacts.push(ContactDisc {
-                position: c.position,
-                velocity: c.velocity,
-                radius: target.radius,
-            });
-            self.roles.push(Some(encounter));
-            if (c.position - own_p).norm_squared() <= range * range {
-                self.candidates.push(Candidate::new(
-                    c.index,
-                    false,
-                    c.position,
-                    c.velocity,
-                    own.radius + target.radius,
-                    encounter,
-                    own_p,
-                    own_v,
-                    t_max,
-                    d_min,
-                ));
-            }
-        }
-        // A linear scan in disc order: cheaper than the indexed query, whose result must be
-        // sorted, for the few hundred discs of a harbour.
-        self.statics.clear();
-        for slot in &mut self.best_static {
-            *slot = None;
-        }
-        for (j, d) in world.obstacles().shield_discs().iter().enumerate() {
-            let p = d.disc.center - own_p;
-            let reach = range + d.disc.radius;
-            if p.norm_squared() > reach * reach {
-                continue;
-            }
-            self.statics.push(StaticDisc {
-                center: d.disc.center,
-                radius: d.disc.radius,
-            });
-            // Per obstacle, the disc the present velocity hits first, else the nearest.
-            let r = own.radius + d.disc.radius;
-            let key = (ttc_unchecked(p, own_v, r), p.norm() - r);
-            let best = &mut self.best_static[d.obstacle];
-            if best.is_none_or(|(t, g, _)| key.0 < t || (key.0 == t && key.1 < g)) {
-                *best = Some((key.0, key.1, j));
-            }
-        }
-        let discs = world.obstacles().shield_discs();
-        for &(_, _, j) in self.best_static.iter().flatten() {
-            let d = &discs[j];
-            self.candidates.push(Candidate::new(
-                d.obstacle,
-                true,
-                d.disc.center,
-                Vec2::zeros(),
-                own.radius + d.disc.radius,
-                Encounter::None,
-                own_p,
-                own_v,
-                t_max,
-                d_min,
-            ));
-        }
-        let k = self.config.k_obstacles;
-        self.ranked.clear();
-        self.ranked.extend(
-            self.candidates
-                .iter()
-                .zip(0u32..)
-                .map(|(c, j)| c.danger_rank(j)),
-        );
-        if self.ranked.len() > k && k > 0 {
-            self.ranked.select_nth_unstable(k - 1);
-        }
-        let shown = self.ranked.len().min(k);
-        self.ranked[..shown].sort_unstable();
-
-        let speed_max = own.preset.speed_max.max(1e-9);
-        let (lo, hi) = vcs.speed_range();
-        let goal = world.goal().0;
-        let to_goal = goal - own_p;
-        let fwd = world.heading_unit(0);
-        let port = Vec2::new(-fwd.y, fwd.x);
-        // The goal's bearing relative to own heading, as its sine and cosine: the goal's unit
-        // vector in own frame (no angle, so no arctangent and no sine of it).
-        let goal_norm = to_goal.norm();
-        let (goal_sin, goal_cos) = if goal_norm > 0.0 {
-            (
-                port.dot(&to_goal) / goal_norm,
-                fwd.dot(&to_goal) / goal_norm,
-            )
-        } else {
-            (0.0, 1.0)
-        };
-        write_own(
-            &mut out[..OWN_FEATURES],
-            &OwnFeatures {
-                speed: own.state.speed / speed_max,
-                yaw_rate: own.state.yaw_rate / own.preset.yaw_rate_max.max(1e-9),
-                goal_sin,
-                goal_cos,
-                goal_distance: world.events().goal_distance() / self.initial_goal_distance,
-                sog_fwd: own_v.dot(&fwd) / speed_max,
-                sog_port: own_v.dot(&port) / speed_max,
-                vcs_lo: lo / speed_max,
-                vcs_hi: hi / speed_max,
-                vcs_mid: wrap_pi(vcs.heading() - own.state.heading) / std::f64::consts::PI,
-                vcs_half: vcs.half_width() / std::f64::consts::PI,
-                time_fraction: world.step_count() as f64 / world.limit_steps().max(1) as f64,
-            },
-        );
-        let scales = Scales::new(range, 2.0 * speed_max, t_max);
-        let slots = out[OWN_FEATURES..].chunks_exact_mut(SLOT_FEATURES);
-        for (i, slot) in slots.enumerate() {
-            match self.ranked[..shown]
-                .get(i)
-                .map(|&r| &self.candidates[r as u32 as usize])
-            {
-                Some(c) => write_slot(slot, c, own_p, own_v, fwd, port, &scales),
-                None => slot.fill(0.0),
-            }
-        }
-        self.vcs = Some(vcs);
-        Ok(())
-    }
-
-    /// The true state of every ship and obstacle, written into `out` (its buffers reused).
-    pub fn state_into(&self, out: &mut EnvState) -> Result<(), EnvError> {
-        let world = self.world.as_ref().ok_or(EnvError::NotReset)?;
-        out.time = world.time();
-        macro_rules! fill {
-            ($($field:ident),*) => { $(out.$field.clear();)* };
-        }
-        fill!(
-            ship_id,
-            ship_role,
-            ship_encounter,
-            x,
-            y,
-            heading,
-            speed,
-            yaw_rate,
-            vx,
-            vy,
-            length,
-            beam,
-            radius,
-            disc_obstacle,
-            disc_x,
-            disc_y,
-            disc_radius,
-            polygon_obstacle,
-            polygon_start,
-            polygon_x,
-            polygon_y
-        );
-        let pairs = world.events().pairs();
-        for (i, s) in world.ships().iter().enumerate() {
-            out.ship_id.push(s.id);
-            out.ship_role.push(role_code(s.role));
-            let e = if i == 0 {
-                Encounter::None
-            } else {
-                pairs.get(i - 1).map_or(Encounter::None, |p| p.encounter)
-            };
-            out.ship_encounter.push(encounter_code(e));
-            out.x.push(s.state.position.x);
-            out.y.push(s.state.position.y);
-            out.heading.push(s.state.heading);
-            out.speed.push(s.state.speed);
-            out.yaw_rate.push(s.state.yaw_rate);
-            out.vx.push(s.velocity.x);
-            out.vy.push(s.velocity.y);
-            out.length.push(s.preset.length);
-            out.beam.push(s.preset.beam);
-            out.radius.push(s.radius);
-        }
-        for d in world.obstacles().outline_discs() {
-            out.disc_obstacle.push(d.obstacle as u32);
-            out.disc_x.push(d.disc.center.x);
-            out.disc_y.push(d.disc.center.y);
-            out.disc_radius.push(d.disc.radius);
-        }
-        out.polygon_start.push(0);
-        for (obstacle, vs) in world.obstacles().polygons() {
-            out.polygon_obstacle.push(obstacle as u32);
-            out.polygon_x.extend(vs.iter().map(|v| v.x));
-            out.polygon_y.extend(vs.iter().map(|v| v.y));
-            out.polygon_start.push(out.polygon_x.len() as u32);
-        }
-        Ok(())
-    }
-
-    /// [`Env::state_into`] into a new value.
-    pub fn state(&self) -> Result<EnvState, EnvError> {
-        let mut s = EnvState::default();
-        self.state_into(&mut s)?;
-        Ok(s)
     }
 }

@@ -55,7 +55,9 @@
 
 use searoom_geometry::{Cone, cpa_unchecked, ttc_unchecked};
 
+use super::{ContactDisc, Env, EnvError, StaticDisc, VelocityFilter};
 use crate::Vec2;
+use crate::angle::wrap_pi;
 use crate::colreg::Encounter;
 
 /// Number of own-ship features.
@@ -367,6 +369,153 @@ pub(crate) fn write_own(out: &mut [f32], f: &OwnFeatures) {
     ];
     for (o, x) in out.iter_mut().zip(v) {
         *o = clamp1(x);
+    }
+}
+
+impl<F: VelocityFilter> Env<F> {
+    /// Refreshes the VCS, the filter's inputs and writes the observation.
+    pub(super) fn observe(&mut self, out: &mut [f32]) -> Result<(), EnvError> {
+        let vcs = self
+            .world
+            .as_mut()
+            .ok_or(EnvError::NotReset)?
+            .own_vcs_kept()?;
+        let world = self.world.as_ref().ok_or(EnvError::NotReset)?;
+        let own = world.own();
+        let (own_p, own_v) = (own.state.position, own.velocity);
+        let range = self.range;
+        let colreg = world.colreg();
+        let (t_max, d_min) = (colreg.t_max, colreg.d_min);
+        let pairs = world.events().pairs();
+
+        self.contacts.clear();
+        self.roles.clear();
+        self.candidates.clear();
+        for c in world.contacts() {
+            let target = &world.targets()[c.index];
+            let encounter = pairs.get(c.index).map_or(Encounter::None, |p| p.encounter);
+            self.contacts.push(ContactDisc {
+                position: c.position,
+                velocity: c.velocity,
+                radius: target.radius,
+            });
+            self.roles.push(Some(encounter));
+            if (c.position - own_p).norm_squared() <= range * range {
+                self.candidates.push(Candidate::new(
+                    c.index,
+                    false,
+                    c.position,
+                    c.velocity,
+                    own.radius + target.radius,
+                    encounter,
+                    own_p,
+                    own_v,
+                    t_max,
+                    d_min,
+                ));
+            }
+        }
+        // A linear scan in disc order: cheaper than the indexed query, whose result must be
+        // sorted, for the few hundred discs of a harbour.
+        self.statics.clear();
+        for slot in &mut self.best_static {
+            *slot = None;
+        }
+        for (j, d) in world.obstacles().shield_discs().iter().enumerate() {
+            let p = d.disc.center - own_p;
+            let reach = range + d.disc.radius;
+            if p.norm_squared() > reach * reach {
+                continue;
+            }
+            self.statics.push(StaticDisc {
+                center: d.disc.center,
+                radius: d.disc.radius,
+            });
+            // Per obstacle, the disc the present velocity hits first, else the nearest.
+            let r = own.radius + d.disc.radius;
+            let key = (ttc_unchecked(p, own_v, r), p.norm() - r);
+            let best = &mut self.best_static[d.obstacle];
+            if best.is_none_or(|(t, g, _)| key.0 < t || (key.0 == t && key.1 < g)) {
+                *best = Some((key.0, key.1, j));
+            }
+        }
+        let discs = world.obstacles().shield_discs();
+        for &(_, _, j) in self.best_static.iter().flatten() {
+            let d = &discs[j];
+            self.candidates.push(Candidate::new(
+                d.obstacle,
+                true,
+                d.disc.center,
+                Vec2::zeros(),
+                own.radius + d.disc.radius,
+                Encounter::None,
+                own_p,
+                own_v,
+                t_max,
+                d_min,
+            ));
+        }
+        let k = self.config.k_obstacles;
+        self.ranked.clear();
+        self.ranked.extend(
+            self.candidates
+                .iter()
+                .zip(0u32..)
+                .map(|(c, j)| c.danger_rank(j)),
+        );
+        if self.ranked.len() > k && k > 0 {
+            self.ranked.select_nth_unstable(k - 1);
+        }
+        let shown = self.ranked.len().min(k);
+        self.ranked[..shown].sort_unstable();
+
+        let speed_max = own.preset.speed_max.max(1e-9);
+        let (lo, hi) = vcs.speed_range();
+        let goal = world.goal().0;
+        let to_goal = goal - own_p;
+        let fwd = world.heading_unit(0);
+        let port = Vec2::new(-fwd.y, fwd.x);
+        // The goal's bearing relative to own heading, as its sine and cosine: the goal's unit
+        // vector in own frame (no angle, so no arctangent and no sine of it).
+        let goal_norm = to_goal.norm();
+        let (goal_sin, goal_cos) = if goal_norm > 0.0 {
+            (
+                port.dot(&to_goal) / goal_norm,
+                fwd.dot(&to_goal) / goal_norm,
+            )
+        } else {
+            (0.0, 1.0)
+        };
+        write_own(
+            &mut out[..OWN_FEATURES],
+            &OwnFeatures {
+                speed: own.state.speed / speed_max,
+                yaw_rate: own.state.yaw_rate / own.preset.yaw_rate_max.max(1e-9),
+                goal_sin,
+                goal_cos,
+                goal_distance: world.events().goal_distance() / self.initial_goal_distance,
+                sog_fwd: own_v.dot(&fwd) / speed_max,
+                sog_port: own_v.dot(&port) / speed_max,
+                vcs_lo: lo / speed_max,
+                vcs_hi: hi / speed_max,
+                vcs_mid: wrap_pi(vcs.heading() - own.state.heading) / std::f64::consts::PI,
+                vcs_half: vcs.half_width() / std::f64::consts::PI,
+                time_fraction: world.step_count() as f64 / world.limit_steps().max(1) as f64,
+            },
+        );
+        let scales = Scales::new(range, 2.0 * speed_max, t_max);
+        let slots = out[OWN_FEATURES..].chunks_exact_mut(SLOT_FEATURES);
+        for (i, slot) in slots.enumerate() {
+            match self.ranked[..shown]
+                .get(i)
+                .map(|&r| &self.candidates[r as u32 as usize])
+            {
+                Some(c) => write_slot(slot, c, own_p, own_v, fwd, port, &scales),
+                None => slot.fill(0.0),
+            }
+        }
+        self.vcs = Some(vcs);
+        Ok(())
     }
 }
 
