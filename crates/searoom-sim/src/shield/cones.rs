@@ -1,0 +1,198 @@
+//! The cones of one step: a VO per contact in range and per static disc, truncated at the
+//! horizon, with the inflated combined radius; only cones that may reach the VCS are built.
+
+use searoom_geometry::{
+    ConeKind, VelocityObstacle, Wedge, cpa_unchecked, d_safe_unchecked, ttc_unchecked,
+};
+
+use super::manoeuvre::{self, push_port_of, track};
+use super::{ContactDisc, Inflation, OwnKinematics, Shield, StaticDisc};
+use crate::Vec2;
+use crate::angle::{direction_angle, wrap_pi};
+use crate::colreg::Encounter;
+use crate::error::Result;
+
+/// What [`Shield::build`] saw: the cones of one step, built or not, and whether own ship
+/// stands on for any contact.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct InRange {
+    pub(super) cones: usize,
+    pub(super) standing_on: bool,
+}
+
+impl Shield {
+    /// The inflated radius of a cone: combined radius `r0`, relative position `p`, present
+    /// relative velocity `rel`, the obstacle's largest acceleration `a`, all finite and the
+    /// radius and acceleration non-negative (as [`Shield::filter`] checks them).
+    pub fn inflated_radius(&self, r0: f64, p: Vec2, rel: Vec2, a: f64) -> Result<f64> {
+        let t = self.config.action_period;
+        // `t` and `a` were validated with the config, `r0` and `rel` with the filter's inputs.
+        Ok(match self.config.inflation {
+            Inflation::None => r0,
+            Inflation::DSafe => d_safe_unchecked(r0, rel.norm(), t, a),
+            Inflation::Adaptive => {
+                let ds = d_safe_unchecked(r0, rel.norm(), t, a);
+                let d_c = p.norm() - r0;
+                let t_c = ttc_unchecked(p, rel, r0);
+                self.adaptive.radius(r0, ds, d_c, t_c, t)?
+            }
+        })
+    }
+
+    /// Builds the cones (and the rules and stand-on indices) of one step. With `reach` (the
+    /// VCS's bounding disc), a cone that cannot reach it is counted but not built
+    /// ([`VelocityObstacle::may_reach`]): the selection would drop it, and most cones are such
+    /// (far contacts, whose cones are narrow and whose horizon keeps the forbidden speeds
+    /// high), while building one is most of the shield's cost per contact.
+    pub(super) fn build(
+        &mut self,
+        kind: ConeKind,
+        own: &OwnKinematics,
+        contacts: &[ContactDisc],
+        statics: &[StaticDisc],
+        roles: &[Option<Encounter>],
+        reach: Option<(Vec2, f64)>,
+    ) -> Result<InRange> {
+        self.obstacles.clear();
+        self.stand_on.clear();
+        self.rules.clear();
+        self.heading_rules.clear();
+        let cfg = self.config;
+        let v_r = own.velocity_over_ground;
+        let range_sq = cfg.range.map_or(f64::INFINITY, |r| r * r);
+        // Unchecked: `filter` checked the contacts and own state, and the config its horizon;
+        // a radius that is not finite goes to the constructor, which reports it.
+        let may_reach = |kind, p, v_o, r: f64| match reach {
+            None => true,
+            Some((c, rad)) => {
+                !r.is_finite()
+                    || VelocityObstacle::may_reach_unchecked(
+                        kind,
+                        p,
+                        v_r,
+                        v_o,
+                        r,
+                        cfg.horizon,
+                        c,
+                        rad,
+                    )
+            }
+        };
+        // Unchecked too but for the radius, whose report is the constructor's.
+        let push = |out: &mut Vec<VelocityObstacle>, kind, p, v_o, r: f64| {
+            if r.is_finite() {
+                VelocityObstacle::push_unchecked(out, kind, p, v_r, v_o, r, cfg.horizon);
+                Ok(())
+            } else {
+                VelocityObstacle::push_new(out, kind, p, v_r, v_o, r, cfg.horizon)
+            }
+        };
+        let mut in_range = InRange {
+            cones: 0,
+            standing_on: false,
+        };
+        let manoeuvre = cfg.colreg_manoeuvre.filter(|_| cfg.colreg);
+        if manoeuvre.is_some() && self.remembered.len() < contacts.len() {
+            self.remembered.resize(contacts.len(), None);
+        }
+        self.hold_horizon = cfg.rule17.tcpa;
+        for (i, c) in contacts.iter().enumerate() {
+            let p = c.position - own.position;
+            if p.norm_squared() > range_sq {
+                continue;
+            }
+            in_range.cones += 1;
+            let rel = v_r - c.velocity;
+            let mut r =
+                self.inflated_radius(own.radius + c.radius, p, rel, cfg.obstacle_accel_max)?;
+            let mut role = roles.get(i).copied().flatten().unwrap_or_default();
+            let mut remembered = None;
+            let mut risk = true;
+            if let Some(m) = manoeuvre {
+                // The setting acts on its own encounters, on the audit's terms.
+                let dt = if self.new_step {
+                    cfg.action_period
+                } else {
+                    0.0
+                };
+                let slot = &mut self.remembered[i];
+                let tracked = track(slot, &m, p, v_r, c.velocity, own.radius, c.radius, dt)?;
+                role = tracked.role;
+                risk = tracked.risk;
+                remembered = slot.filter(|s| !s.released);
+                if self.pass_inflation {
+                    r = r.max(tracked.pass_radius);
+                }
+            }
+            let built = may_reach(kind, p, c.velocity, r);
+            if built {
+                push(&mut self.obstacles, kind, p, c.velocity, r)?;
+            }
+            if !cfg.colreg {
+                continue;
+            }
+            let tcpa = cpa_unchecked(p, rel).tcpa;
+            let hold_until = match (manoeuvre, remembered) {
+                // Without risk the give-way ship is acting: stand on to the pass.
+                (Some(_), Some(_)) if !risk => 0.0,
+                (Some(m), Some(s)) if role.is_stand_on() => {
+                    cfg.rule17.tcpa.min(m.early_fraction * s.tcpa)
+                }
+                _ => cfg.rule17.tcpa,
+            };
+            if role.is_give_way() {
+                self.rules.push(Wedge::colreg(p, c.velocity)?);
+                if let (Some(m), Some(s)) = (manoeuvre, remembered) {
+                    let mut course = if s.resumed {
+                        s.course
+                    } else {
+                        s.course - m.alteration_deg.to_radians()
+                    };
+                    // Beyond this interval's reach the rule would leave nothing and be
+                    // relaxed: ask for the starboard edge of the reach instead.
+                    if let Some((edge, width)) = self.reach_sector
+                        && wrap_pi(course - edge) < 0.0
+                    {
+                        course = edge + (1e-6f64).min(0.5 * width);
+                    }
+                    push_port_of(&mut self.heading_rules, course)?;
+                }
+            } else if role == Encounter::CrossingStandOn
+                && manoeuvre.is_some()
+                && tcpa > 0.0
+                && tcpa <= hold_until
+            {
+                // After the Rule 17 point: no alteration to port (Rule 17(c)).
+                push_port_of(&mut self.heading_rules, direction_angle(v_r))?;
+            }
+            if role.is_stand_on() && tcpa > hold_until {
+                self.hold_horizon = self.hold_horizon.min(hold_until);
+                // A cone left out stays out at the hold's shorter horizon.
+                in_range.standing_on = true;
+                if built {
+                    self.stand_on.push(self.obstacles.len() - 1);
+                }
+            }
+        }
+        for s in statics {
+            let p = s.center - own.position;
+            in_range.cones += 1;
+            let r = self.inflated_radius(own.radius + s.radius, p, v_r, 0.0)?;
+            if may_reach(ConeKind::Vo, p, Vec2::zeros(), r) {
+                push(&mut self.obstacles, ConeKind::Vo, p, Vec2::zeros(), r)?;
+            }
+        }
+        if let (Some(m), Some(area)) = (manoeuvre, self.bounds) {
+            // Within `pass_time` of travel (or the passing distance of a hull) of an edge: in
+            // both rule groups, so that neither partial relaxation drops it.
+            let near = (m.pass_time * v_r.norm()).max(m.pass_lengths * 2.0 * own.radius);
+            manoeuvre::push_bounds(&mut self.rules, own.position, area, near)?;
+            manoeuvre::push_bounds(&mut self.heading_rules, own.position, area, near)?;
+        }
+        // The passing-side rules first, then the manoeuvre's heading rules.
+        self.side_rules = self.rules.len();
+        self.rules.extend_from_slice(&self.heading_rules);
+        self.new_step = false;
+        Ok(in_range)
+    }
+}

@@ -1,0 +1,187 @@
+//! The selection: [`Shield::filter`] picks the admissible velocity nearest the command
+//! outside every cone (rules and the stand-on hold after safety), with its fall-backs.
+
+use searoom_geometry::{SafeVelocity, Vcs, safe_velocity_with_rules_untimed};
+
+use super::{
+    ContactDisc, OwnKinematics, Shield, ShieldReport, StaticDisc, check_inputs, inputs_valid,
+};
+use crate::Vec2;
+use crate::angle::{direction_angle, wrap_pi};
+use crate::colreg::Encounter;
+use crate::error::{Result, invalid};
+
+impl Shield {
+    /// Filters one command (velocity over ground) for one step.
+    ///
+    /// `vcs` is own ship's VCS over ground; `roles` holds the encounter role per contact (from
+    /// an [`crate::EncounterTracker`]), or is empty when no roles are known. Contacts and statics
+    /// may already overlap own ship: the cone is then the half-plane of closing velocities.
+    pub fn filter(
+        &mut self,
+        commanded: Vec2,
+        own: &OwnKinematics,
+        vcs: &Vcs,
+        contacts: &[ContactDisc],
+        statics: &[StaticDisc],
+        roles: &[Option<Encounter>],
+    ) -> Result<ShieldReport> {
+        if !roles.is_empty() && roles.len() != contacts.len() {
+            return invalid("roles", "must hold one role per contact, or none");
+        }
+        if !inputs_valid(commanded, own, contacts, statics) {
+            check_inputs(commanded, own, contacts, statics)?;
+        }
+        let min_ttc_before = self.hull_min_ttc(commanded, own, contacts, statics);
+        self.obstacles.clear();
+        self.held.clear();
+        self.stand_on.clear();
+        self.rules.clear();
+
+        let Some(kind) = self.config.mode.cone_kind() else {
+            return Ok(ShieldReport {
+                intervened: false,
+                commanded,
+                executed: commanded,
+                correction: 0.0,
+                infeasible: false,
+                rules_relaxed: false,
+                stand_on_held: false,
+                min_ttc_before,
+                min_ttc_after: min_ttc_before,
+                cones: 0,
+                rules: 0,
+            });
+        };
+
+        let cfg = self.config;
+        let v_r = own.velocity_over_ground;
+        self.new_step = true;
+        self.reach_sector = (!vcs.is_full_circle())
+            .then(|| (vcs.heading() - vcs.half_width(), 2.0 * vcs.half_width()));
+        let in_range = self.build(
+            kind,
+            own,
+            contacts,
+            statics,
+            roles,
+            Some(vcs.bounding_disc()),
+        )?;
+
+        let mut stand_on_held = false;
+        let mut out: Option<SafeVelocity> = None;
+        let hold = if !in_range.standing_on {
+            self.hold_reference = None;
+            None
+        } else {
+            let reference = *self.hold_reference.get_or_insert(v_r);
+            self.hold_set(vcs, reference)
+        };
+        if let Some(hold) = hold {
+            self.held.extend_from_slice(&self.obstacles);
+            let short = cfg.horizon.min(self.hold_horizon);
+            for &i in &self.stand_on {
+                self.held[i] = self.held[i].with_horizon(short)?;
+            }
+            let o = safe_velocity_with_rules_untimed(
+                commanded,
+                &hold,
+                &self.held,
+                &self.rules,
+                &mut self.scratch,
+            )?;
+            if !o.infeasible && !o.rules_relaxed {
+                stand_on_held = true;
+                out = Some(o);
+            }
+        }
+        if !stand_on_held {
+            // Released (Rule 17(b)) or no longer standing on: a later hold starts afresh.
+            self.hold_reference = None;
+        }
+        let mut out = match out {
+            Some(o) => o,
+            None => safe_velocity_with_rules_untimed(
+                commanded,
+                vcs,
+                &self.obstacles,
+                &self.rules,
+                &mut self.scratch,
+            )?,
+        };
+        if cfg.colreg && cfg.colreg_manoeuvre.is_some() {
+            let step = (kind, own, contacts, statics, roles);
+            out = self.manoeuvre_fallbacks(out, commanded, vcs, step)?;
+        }
+        if out.infeasible && self.obstacles.len() < in_range.cones {
+            // The fallback ranks velocities by their TTC against every cone, beyond its
+            // horizon too: it needs the cones left out.
+            self.build(kind, own, contacts, statics, roles, None)?;
+            out = safe_velocity_with_rules_untimed(
+                commanded,
+                vcs,
+                &self.obstacles,
+                &self.rules,
+                &mut self.scratch,
+            )?;
+        }
+        let executed = out.velocity;
+        Ok(ShieldReport {
+            intervened: out.intervened,
+            commanded,
+            executed,
+            correction: out.correction,
+            infeasible: out.infeasible,
+            rules_relaxed: out.rules_relaxed,
+            stand_on_held,
+            min_ttc_before,
+            min_ttc_after: if executed == commanded {
+                min_ttc_before
+            } else {
+                self.hull_min_ttc(executed, own, contacts, statics)
+            },
+            cones: in_range.cones,
+            rules: self.rules.len(),
+        })
+    }
+
+    /// The VCS restricted to the hold's reference velocity give or take the Rule 17 tolerances,
+    /// or `None` when that leaves nothing admissible (e.g. a ship already turning hard).
+    pub(super) fn hold_set(&self, vcs: &Vcs, current: Vec2) -> Option<Vcs> {
+        let tol = self.config.rule17;
+        let w = current - vcs.center();
+        let s0 = w.norm();
+        let (lo, hi) = vcs.speed_range();
+        let (slo, shi) = (
+            lo.max(s0 - tol.speed_tolerance),
+            hi.min(s0 + tol.speed_tolerance),
+        );
+        if slo > shi {
+            return None;
+        }
+        if s0 <= 1e-9 {
+            // No heading to hold at rest: keep the speed only.
+            return Vcs::new(vcs.center(), vcs.heading(), vcs.half_width(), slo, shi).ok();
+        }
+        let dh = tol.heading_tolerance_deg.to_radians();
+        let off = wrap_pi(direction_angle(w) - vcs.heading());
+        let (mut a, mut b) = (off - dh, off + dh);
+        if !vcs.is_full_circle() {
+            let hw = vcs.half_width();
+            (a, b) = (a.max(-hw), b.min(hw));
+        }
+        // The present heading is reachable; allow it a rounding-sized miss.
+        if a > b + 1e-9 {
+            return None;
+        }
+        let b = b.max(a);
+        Vcs::new(
+            vcs.center(),
+            vcs.heading() + 0.5 * (a + b),
+            0.5 * (b - a),
+            slo,
+            shi,
+        )
+        .ok()
+    }
+}
