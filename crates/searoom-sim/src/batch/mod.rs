@@ -5,7 +5,7 @@
 //! writes the N observations into one contiguous `N x obs_len` buffer given by the caller; the
 //! per-environment results stay in [`Batch::outcomes`] and [`Batch::ended`].
 //!
-//! Above a work threshold a step runs on the [`pool`]'s threads (the caller and `threads - 1`
+//! Above a work threshold a step runs on the pool's threads (the caller and `threads - 1`
 //! helpers): every thread writes its environments' observations, outcomes and flags straight
 //! into the batch's buffers and the caller's observation buffer (raw views that the step keeps
 //! borrowed; each index is claimed by one thread). Below the threshold the caller steps every

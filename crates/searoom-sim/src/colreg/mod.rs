@@ -33,6 +33,8 @@
 //! passed.
 //!
 //! [`audit`] judges recorded encounters against the rules.
+//!
+//! Uses only the shared files: the rules know nothing of worlds, shields or scenarios.
 
 pub mod audit;
 

@@ -30,7 +30,7 @@ pub enum Action {
 }
 
 impl Action {
-    /// Checks the action against an environment taking `kind` actions, as [`Env::step`] does;
+    /// Checks the action against an environment taking `kind` actions, as [`Env::step`](super::Env::step) does;
     /// a batch checks every action this way before it steps any environment.
     pub fn validate(&self, kind: ActionKind) -> Result<(), EnvError> {
         match (kind, *self) {

@@ -41,7 +41,7 @@ pub use crate::shield::ShieldReport as FilterReport;
 
 /// Turns the commanded velocity into the executed one: the shield's place in the step.
 pub trait VelocityFilter {
-    /// Called by [`Env::reset`] before the first step of an episode.
+    /// Called by [`Env::reset`](super::Env::reset) before the first step of an episode.
     fn reset(&mut self) {}
 
     /// Filters one step's command. Must not allocate once warmed up.

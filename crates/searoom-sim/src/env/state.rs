@@ -11,7 +11,7 @@ pub struct EnvState {
     pub time: f64,
     /// Scenario ids.
     pub ship_id: Vec<u32>,
-    /// Codes of [`SHIP_ROLE_NAMES`].
+    /// Codes of [`SHIP_ROLE_NAMES`](super::SHIP_ROLE_NAMES).
     pub ship_role: Vec<u8>,
     /// Own ship's held encounter role with each ship ([`encounter_code`]; 0 for own ship).
     pub ship_encounter: Vec<u8>,

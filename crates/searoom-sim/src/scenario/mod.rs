@@ -43,7 +43,7 @@
 //! [`Scenario::validate`] checks every field and that no two bodies start in collision; its
 //! error names the field path and the reason, e.g.
 //! `targets[1].ship.length: must be finite, > 0 and at most 1e5 m`. Coordinates must lie
-//! within [`MAX_COORDINATE`] of the origin, sizes below [`MAX_SIZE`]; a scenario has at most
+//! within [`MAX_COORDINATE`] of the origin, sizes below [`MAX_SIZE`](crate::bounds::MAX_SIZE); a scenario has at most
 //! [`MAX_TARGETS`] targets and [`MAX_OBSTACLES`] obstacles, and its disc chains lay at most
 //! [`MAX_CHAIN_DISCS`] discs in all; other physical quantities lie in the ranges of
 //! [`crate::bounds`]; a polygon must be convex (one turn, every turn to the
@@ -53,6 +53,12 @@
 //! Files: [`load_scenario_file`] is the single entry point for reading scenario files
 //! ([`detect_format`] tells the formats apart); [`save_scenario_file`] writes them. `seed`
 //! is written as an integer, or as a decimal string above `i64::MAX`, which TOML cannot hold.
+//!
+//! Here: the schema and its errors; `validate`, `file` (formats, parsing, reading),
+//! [`source`] (where episodes' scenarios come from), [`families`] (seeded generators) and
+//! [`trafficgen`] (import of traffic situations). Uses `sea`, `colreg`, `vessel` and the
+//! shared files, whose configuration types the schema holds; never `traffic`, `world` or
+//! anything above.
 
 pub mod families;
 mod file;

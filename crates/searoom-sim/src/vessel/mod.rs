@@ -1,5 +1,9 @@
 //! What a vessel is: its preset (size and manoeuvring parameters), its state, and the command
 //! its autopilot takes.
+//!
+//! Beside it: [`dynamics`] (the plants and the autopilot), [`reach`] (what one decision interval
+//! can reach: the plan and the VCS) and [`sensor`] (what own ship perceives of other ships).
+//! Uses only the shared files and the geometry crate.
 
 pub mod dynamics;
 pub mod reach;

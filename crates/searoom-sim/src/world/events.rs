@@ -68,7 +68,7 @@ pub struct PairReport {
     pub dcpa: f64,
     /// Whether the risk gate holds now.
     pub risk: bool,
-    /// The role held with hysteresis ([`EncounterTracker`]), own ship's point of view.
+    /// The role held with hysteresis ([`EncounterTracker`](crate::colreg::EncounterTracker)), own ship's point of view.
     pub encounter: Encounter,
 }
 
