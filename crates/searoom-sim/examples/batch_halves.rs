@@ -1,9 +1,9 @@
-//! The two-thread crew against its ceiling, in one process: a batch of N environments on the
-//! crew, and two independent batches of N/2 (seeds `0..N/2` and `N/2..N`, as the batch of N
+//! The two-thread pool against its ceiling, in one process: a batch of N environments on the
+//! pool, and two independent batches of N/2 (seeds `0..N/2` and `N/2..N`, as the batch of N
 //! has), each stepped serially on its own thread with nothing shared. They run in alternating
 //! slices of `steps` steps (the order turned every slice), so that the machine's speed, which
 //! moves by tens of percent within minutes here, moves both alike; each slice's time ratio
-//! halves / crew is one sample.
+//! halves / pool is one sample.
 //! `cargo run --release -p searoom-sim --example batch_halves -- [envs=256] [ships=8]
 //! [shield=hivo|off] [slices=40] [steps=100]`. Every batch first steps through about two
 //! episodes. `SEAROOM_SAME_SEED=1`: every environment runs the same episodes, so that the two
@@ -17,7 +17,7 @@ use std::time::Instant;
 use common::{action_pool, arg, batch, same_seed, shield_arg, warm_up};
 use searoom_sim::{Action, Batch, ShieldMode};
 
-/// A batch stepped by the example (the crew's or a half), its observation buffer and a pool of
+/// A batch stepped by the example (the pool's or a half), its observation buffer and a pool of
 /// random actions.
 struct Stepped {
     batch: Batch,
@@ -61,13 +61,13 @@ fn main() {
     let slices: usize = arg(4, 40).max(1);
     let steps: usize = arg(5, 100).max(1);
     let (a, b) = (n / 2, n - n / 2);
-    let mut crew = Stepped::new(n, 0, ships, mode, 0);
+    let mut pool = Stepped::new(n, 0, ships, mode, 0);
     assert!(
-        crew.batch.parallel(),
-        "the crew must run on more than one thread"
+        pool.batch.parallel(),
+        "the pool must run on more than one thread"
     );
     let (go, done) = (Barrier::new(2), Barrier::new(2));
-    let (mut t_crew, mut t_halves, mut ratios) = (0.0, 0.0, Vec::with_capacity(slices));
+    let (mut t_pool, mut t_halves, mut ratios) = (0.0, 0.0, Vec::with_capacity(slices));
     std::thread::scope(|s| {
         let (go, done) = (&go, &done);
         s.spawn(move || {
@@ -82,12 +82,12 @@ fn main() {
         let mut mine = Stepped::new(a, 0, ships, mode, 1);
         go.wait();
         for slice in 0..slices {
-            let (mut crew_s, mut halves_s) = (0.0, 0.0);
-            for crew_turn in [slice % 2 == 0, slice % 2 != 0] {
-                if crew_turn {
+            let (mut pool_s, mut halves_s) = (0.0, 0.0);
+            for pool_turn in [slice % 2 == 0, slice % 2 != 0] {
+                if pool_turn {
                     let t = Instant::now();
-                    crew.steps(steps);
-                    crew_s = t.elapsed().as_secs_f64();
+                    pool.steps(steps);
+                    pool_s = t.elapsed().as_secs_f64();
                 } else {
                     go.wait();
                     let t = Instant::now();
@@ -96,19 +96,19 @@ fn main() {
                     halves_s = t.elapsed().as_secs_f64();
                 }
             }
-            t_crew += crew_s;
+            t_pool += pool_s;
             t_halves += halves_s;
-            ratios.push(crew_s / halves_s);
+            ratios.push(pool_s / halves_s);
         }
     });
     ratios.sort_by(f64::total_cmp);
     let q = |p: usize| ratios[(p * (ratios.len() - 1)) / 100];
     let rate = |t: f64| (slices * steps * n) as f64 / t;
     println!(
-        "envs {n} ships {ships} shield {mode:?}: crew {:.0}, halves {a}+{b} {:.0} env-steps/s; \
-         halves / crew per slice: median {:.3} (quartiles {:.3} {:.3}, {slices} slices of \
+        "envs {n} ships {ships} shield {mode:?}: pool {:.0}, halves {a}+{b} {:.0} env-steps/s; \
+         halves / pool per slice: median {:.3} (quartiles {:.3} {:.3}, {slices} slices of \
          {steps} steps)",
-        rate(t_crew),
+        rate(t_pool),
         rate(t_halves),
         q(50),
         q(25),

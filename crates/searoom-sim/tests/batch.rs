@@ -450,10 +450,10 @@ fn disabled_autoreset_needs_a_masked_reset() {
 }
 
 /// Helpers that went back to the pool between steps (a pause longer than they wait) are
-/// called again, and the crew still steps exactly as one thread does; a batch whose size is
+/// called again, and the pool still steps exactly as one thread does; a batch whose size is
 /// not a multiple of its parts covers every environment.
 #[test]
-fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
+fn a_pool_whose_helpers_went_idle_steps_as_one_thread_does() {
     let params = FamilyParams {
         n_ships: 4,
         ..FamilyParams::default()
@@ -476,9 +476,9 @@ fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
         b.reset(&seeds, &mut obs).unwrap();
         (b, obs)
     };
-    let (mut crew, mut obs_crew) = make(3);
+    let (mut pool, mut obs_pool) = make(3);
     let (mut serial, mut obs_serial) = make(1);
-    assert!(crew.parallel() && !serial.parallel());
+    assert!(pool.parallel() && !serial.parallel());
     let mut endings = 0;
     for step in 0..400 {
         let actions: Vec<Action> = (0..n)
@@ -487,21 +487,21 @@ fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
         if step % 50 == 7 {
             std::thread::sleep(searoom_sim::batch::HELPER_WAIT * 4);
         }
-        crew.step(&actions, &mut obs_crew).unwrap();
+        pool.step(&actions, &mut obs_pool).unwrap();
         serial.step(&actions, &mut obs_serial).unwrap();
-        check_columns(&crew);
+        check_columns(&pool);
         check_columns(&serial);
-        assert_eq!(bits(&obs_crew), bits(&obs_serial), "step {step}");
-        assert_eq!(crew.ended(), serial.ended(), "step {step}");
-        endings += crew.ended().iter().filter(|&&e| e).count();
+        assert_eq!(bits(&obs_pool), bits(&obs_serial), "step {step}");
+        assert_eq!(pool.ended(), serial.ended(), "step {step}");
+        endings += pool.ended().iter().filter(|&&e| e).count();
         assert_eq!(
-            bits(crew.final_obs()),
+            bits(pool.final_obs()),
             bits(serial.final_obs()),
             "step {step}"
         );
         for i in 0..n {
             assert_eq!(
-                crew.outcomes()[i],
+                pool.outcomes()[i],
                 serial.outcomes()[i],
                 "env {i} step {step}"
             );
@@ -509,7 +509,7 @@ fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
     }
     assert!(endings > 0, "the run must cross autoresets");
     assert_eq!(
-        crew.seeds().collect::<Vec<_>>(),
+        pool.seeds().collect::<Vec<_>>(),
         serial.seeds().collect::<Vec<_>>()
     );
 }
