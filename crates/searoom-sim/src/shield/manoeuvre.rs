@@ -354,13 +354,7 @@ impl Shield {
             self.pass_inflation = false;
             self.build(kind, own, contacts, statics, roles, reach)?;
             self.pass_inflation = true;
-            let retry = safe_velocity_with_rules_untimed(
-                commanded,
-                vcs,
-                &self.obstacles,
-                &self.rules,
-                &mut self.scratch,
-            )?;
+            let retry = self.select_in(commanded, vcs)?;
             // Safety first, then the rules, then the passing distance.
             if !retry.infeasible && (out.infeasible || !retry.rules_relaxed) {
                 out = retry;

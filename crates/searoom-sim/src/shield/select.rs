@@ -12,6 +12,22 @@ use crate::colreg::Encounter;
 use crate::error::{Result, invalid};
 
 impl Shield {
+    /// The selection among this step's cones and rules in `vcs` (the shield reports its own
+    /// times to collision, so the untimed one).
+    pub(super) fn select_in(
+        &mut self,
+        commanded: Vec2,
+        vcs: &Vcs,
+    ) -> searoom_geometry::Result<SafeVelocity> {
+        safe_velocity_with_rules_untimed(
+            commanded,
+            vcs,
+            &self.obstacles,
+            &self.rules,
+            &mut self.scratch,
+        )
+    }
+
     /// Filters one command (velocity over ground) for one step.
     ///
     /// `vcs` is own ship's VCS over ground; `roles` holds the encounter role per contact (from
@@ -101,13 +117,7 @@ impl Shield {
         }
         let mut out = match out {
             Some(o) => o,
-            None => safe_velocity_with_rules_untimed(
-                commanded,
-                vcs,
-                &self.obstacles,
-                &self.rules,
-                &mut self.scratch,
-            )?,
+            None => self.select_in(commanded, vcs)?,
         };
         if cfg.colreg && cfg.colreg_manoeuvre.is_some() {
             let step = (kind, own, contacts, statics, roles);
@@ -117,13 +127,7 @@ impl Shield {
             // The fallback ranks velocities by their TTC against every cone, beyond its
             // horizon too: it needs the cones left out.
             self.build(kind, own, contacts, statics, roles, None)?;
-            out = safe_velocity_with_rules_untimed(
-                commanded,
-                vcs,
-                &self.obstacles,
-                &self.rules,
-                &mut self.scratch,
-            )?;
+            out = self.select_in(commanded, vcs)?;
         }
         let executed = out.velocity;
         Ok(ShieldReport {
