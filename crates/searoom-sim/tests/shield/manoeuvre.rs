@@ -1,0 +1,129 @@
+//! The COLREG manoeuvre setting.
+
+use super::*;
+
+#[test]
+fn the_manoeuvre_setting_commits_to_a_large_starboard_alteration() {
+    // A crossing from starboard 300 m off: the plain cones ask for a few degrees, the
+    // manoeuvre setting for the VCS's starboard edge first and 30 degrees once reachable.
+    let (own, vcs) = own_usv();
+    let target = contact(300.0, 300.0, -3.0, 0.0, 2.2);
+    let roles = [Some(Encounter::CrossingGiveWay)];
+    let command = own.velocity_over_ground;
+    let turn = |u: Vec2| -(u.y.atan2(u.x) - FRAC_PI_2).to_degrees();
+    let mut plain = Shield::new(ShieldConfig::default()).unwrap();
+    let r = plain
+        .filter(command, &own, &vcs, &[target], &[], &roles)
+        .unwrap();
+    assert!(turn(r.executed) < 10.0, "{r:?}");
+    let mut shield = Shield::new(manoeuvre_config()).unwrap();
+    let r = shield
+        .filter(command, &own, &vcs, &[target], &[], &roles)
+        .unwrap();
+    assert!(!r.rules_relaxed && !r.infeasible, "{r:?}");
+    let (edge, half) = (vcs.heading() - vcs.half_width(), vcs.half_width());
+    assert!(half < 30f64.to_radians(), "the edge is the nearer");
+    let executed = r.executed.y.atan2(r.executed.x);
+    assert!((executed - edge).abs() < 1e-3, "{} vs {}", executed, edge);
+    // Once own ship has turned 40 degrees, it may not come back inside 30.
+    let heading = FRAC_PI_2 - 40f64.to_radians();
+    let state = VesselState::new(v(0.0, 0.0), heading, 3.0);
+    let turned = OwnKinematics {
+        velocity_over_ground: state.velocity_over_ground(Vec2::zeros()),
+        ..own
+    };
+    let vcs2 = vcs_of(&state);
+    let r = shield
+        .filter(command, &turned, &vcs2, &[target], &[], &roles)
+        .unwrap();
+    assert!(
+        turn(r.executed) >= 30.0 - 1e-6,
+        "{}: {r:?}",
+        turn(r.executed)
+    );
+    // The passing distance: the executed velocity keeps the centres 60 m apart or more.
+    let w = r.executed - target.velocity;
+    let p = target.position - turned.position;
+    let tcpa = (p.dot(&w) / w.norm_squared()).max(0.0);
+    assert!((p - w * tcpa).norm() >= 60.0, "{r:?}");
+}
+
+#[test]
+fn the_manoeuvre_setting_holds_stand_on_until_the_rule17_point() {
+    // A ship from port reaching (0, 240) with own ship at t = 80 s: the plain hold ends at
+    // tcpa 60 s, the manoeuvre setting's at 40 s (half the tcpa when the role began).
+    let (own, _) = own_usv();
+    let preset = VesselPreset::usv();
+    let roles = [Some(Encounter::CrossingStandOn)];
+    let mut plain = Shield::new(ShieldConfig::default()).unwrap();
+    let mut shield = Shield::new(manoeuvre_config()).unwrap();
+    let mut state = VesselState::new(v(0.0, 0.0), FRAC_PI_2, 3.0);
+    for k in 0..=35 {
+        let t = k as f64;
+        let target = contact(-240.0 + 3.0 * t, 240.0, 3.0, 0.0, 2.2);
+        let here = OwnKinematics {
+            position: v(0.0, 3.0 * t),
+            velocity_over_ground: state.velocity_over_ground(Vec2::zeros()),
+            ..own
+        };
+        let vcs = vcs(&preset, &state, 1.0, Vec2::zeros()).unwrap();
+        let command = v(-2.0, 2.0); // a goal to port
+        let a = plain
+            .filter(command, &here, &vcs, &[target], &[], &roles)
+            .unwrap();
+        let b = shield
+            .filter(command, &here, &vcs, &[target], &[], &roles)
+            .unwrap();
+        let tcpa = 80.0 - t;
+        if tcpa > 60.0 {
+            assert!(a.stand_on_held && b.stand_on_held, "t = {t}");
+        } else if tcpa > 40.0 {
+            assert!(!a.stand_on_held && b.stand_on_held, "t = {t}: {a:?} {b:?}");
+        }
+        state = VesselState::new(here.position, FRAC_PI_2, 3.0);
+    }
+}
+
+#[test]
+fn the_manoeuvre_setting_is_validated() {
+    let bad = |m: ManoeuvreConfig| {
+        ShieldConfig {
+            colreg_manoeuvre: Some(m),
+            ..ShieldConfig::default()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string()
+    };
+    let d = ManoeuvreConfig::default();
+    assert!(
+        bad(ManoeuvreConfig {
+            pass_margin: 0.5,
+            ..d
+        })
+        .contains("pass_margin")
+    );
+    assert!(
+        bad(ManoeuvreConfig {
+            alteration_deg: 120.0,
+            ..d
+        })
+        .contains("alteration_deg")
+    );
+    assert!(
+        bad(ManoeuvreConfig {
+            early_fraction: 1.0,
+            ..d
+        })
+        .contains("early_fraction")
+    );
+    assert!(
+        bad(ManoeuvreConfig {
+            pass_time: f64::NAN,
+            ..d
+        })
+        .contains("pass_time")
+    );
+    let parsed: ShieldConfig = serde_json::from_str(r#"{"colreg_manoeuvre": {}}"#).unwrap();
+    assert_eq!(parsed.colreg_manoeuvre, Some(d));
+}
