@@ -169,8 +169,6 @@ fn stand_on_run(colreg: bool) -> Vec<(f64, searoom_sim::ShieldReport)> {
     out
 }
 
-// ------------------------------------------------------------------ closed loop
-
 #[derive(Debug, Clone, Copy)]
 struct Target {
     position: Vec2,
