@@ -238,28 +238,25 @@ fn same_step_batch_matches_independent_environments_on_the_pool() {
     );
 }
 
+/// `n` discrete-action environments on one thread, all running `family`'s scenario of `seed`
+/// with the time limit `time_limit`.
+fn fixed_batch(family: &str, seed: u64, time_limit: f64, n: usize, autoreset: Autoreset) -> Batch {
+    let mut sc = ScenarioSource::parse(family, &FamilyParams::default())
+        .unwrap()
+        .scenario(seed)
+        .unwrap()
+        .into_owned();
+    sc.time_limit = time_limit;
+    let source = ScenarioSource::Fixed(Box::new(sc));
+    let cfg = config(ActionKind::Discrete);
+    Batch::new(n, cfg, ShieldConfig::default(), source, autoreset, 1).unwrap()
+}
+
 #[test]
 fn time_limit_truncations_autoreset_like_terminations() {
     // Holding course and speed in an overtaking scenario is slow to reach the goal: with a
     // scenario time limit of 30 s every episode is cut by the limit.
-    let params = FamilyParams::default();
-    let mut sc = ScenarioSource::parse("overtaking", &params)
-        .unwrap()
-        .scenario(3)
-        .unwrap()
-        .into_owned();
-    sc.time_limit = 30.0;
-    let source = ScenarioSource::Fixed(Box::new(sc));
-    let cfg = config(ActionKind::Discrete);
-    let mut batch = Batch::new(
-        4,
-        cfg,
-        ShieldConfig::default(),
-        source,
-        Autoreset::SameStep,
-        1,
-    )
-    .unwrap();
+    let mut batch = fixed_batch("overtaking", 3, 30.0, 4, Autoreset::SameStep);
     let mut obs = vec![0.0f32; 4 * batch.observation_len()];
     batch
         .reset(&[Some(1), Some(2), Some(3), Some(4)], &mut obs)
@@ -404,23 +401,7 @@ fn bad_batch_arguments_are_errors() {
 
 #[test]
 fn disabled_autoreset_needs_a_masked_reset() {
-    let mut sc = ScenarioSource::parse("head_on", &FamilyParams::default())
-        .unwrap()
-        .scenario(1)
-        .unwrap()
-        .into_owned();
-    sc.time_limit = 5.0;
-    let source = ScenarioSource::Fixed(Box::new(sc));
-    let cfg = config(ActionKind::Discrete);
-    let mut batch = Batch::new(
-        2,
-        cfg,
-        ShieldConfig::default(),
-        source,
-        Autoreset::Disabled,
-        1,
-    )
-    .unwrap();
+    let mut batch = fixed_batch("head_on", 1, 5.0, 2, Autoreset::Disabled);
     let d = batch.observation_len();
     let mut obs = vec![0.0f32; 2 * d];
     batch.reset(&[Some(1), Some(2)], &mut obs).unwrap();
