@@ -14,7 +14,6 @@ pub use searoom_geometry as geometry;
 pub use searoom_geometry::Vec2;
 
 pub mod angle;
-#[allow(unsafe_code)] // the worker pool and its views of one step's buffers (see `batch::pool`)
 pub mod batch;
 pub mod bounds;
 pub mod colreg;
