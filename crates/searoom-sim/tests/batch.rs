@@ -238,28 +238,25 @@ fn same_step_batch_matches_independent_environments_on_the_pool() {
     );
 }
 
+/// `n` discrete-action environments on one thread, all running `family`'s scenario of `seed`
+/// with the time limit `time_limit`.
+fn fixed_batch(family: &str, seed: u64, time_limit: f64, n: usize, autoreset: Autoreset) -> Batch {
+    let mut sc = ScenarioSource::parse(family, &FamilyParams::default())
+        .unwrap()
+        .scenario(seed)
+        .unwrap()
+        .into_owned();
+    sc.time_limit = time_limit;
+    let source = ScenarioSource::Fixed(Box::new(sc));
+    let cfg = config(ActionKind::Discrete);
+    Batch::new(n, cfg, ShieldConfig::default(), source, autoreset, 1).unwrap()
+}
+
 #[test]
 fn time_limit_truncations_autoreset_like_terminations() {
     // Holding course and speed in an overtaking scenario is slow to reach the goal: with a
     // scenario time limit of 30 s every episode is cut by the limit.
-    let params = FamilyParams::default();
-    let mut sc = ScenarioSource::parse("overtaking", &params)
-        .unwrap()
-        .scenario(3)
-        .unwrap()
-        .into_owned();
-    sc.time_limit = 30.0;
-    let source = ScenarioSource::Fixed(Box::new(sc));
-    let cfg = config(ActionKind::Discrete);
-    let mut batch = Batch::new(
-        4,
-        cfg,
-        ShieldConfig::default(),
-        source,
-        Autoreset::SameStep,
-        1,
-    )
-    .unwrap();
+    let mut batch = fixed_batch("overtaking", 3, 30.0, 4, Autoreset::SameStep);
     let mut obs = vec![0.0f32; 4 * batch.observation_len()];
     batch
         .reset(&[Some(1), Some(2), Some(3), Some(4)], &mut obs)
@@ -404,23 +401,7 @@ fn bad_batch_arguments_are_errors() {
 
 #[test]
 fn disabled_autoreset_needs_a_masked_reset() {
-    let mut sc = ScenarioSource::parse("head_on", &FamilyParams::default())
-        .unwrap()
-        .scenario(1)
-        .unwrap()
-        .into_owned();
-    sc.time_limit = 5.0;
-    let source = ScenarioSource::Fixed(Box::new(sc));
-    let cfg = config(ActionKind::Discrete);
-    let mut batch = Batch::new(
-        2,
-        cfg,
-        ShieldConfig::default(),
-        source,
-        Autoreset::Disabled,
-        1,
-    )
-    .unwrap();
+    let mut batch = fixed_batch("head_on", 1, 5.0, 2, Autoreset::Disabled);
     let d = batch.observation_len();
     let mut obs = vec![0.0f32; 2 * d];
     batch.reset(&[Some(1), Some(2)], &mut obs).unwrap();
@@ -450,10 +431,10 @@ fn disabled_autoreset_needs_a_masked_reset() {
 }
 
 /// Helpers that went back to the pool between steps (a pause longer than they wait) are
-/// called again, and the crew still steps exactly as one thread does; a batch whose size is
+/// called again, and the pool still steps exactly as one thread does; a batch whose size is
 /// not a multiple of its parts covers every environment.
 #[test]
-fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
+fn a_pool_whose_helpers_went_idle_steps_as_one_thread_does() {
     let params = FamilyParams {
         n_ships: 4,
         ..FamilyParams::default()
@@ -476,9 +457,9 @@ fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
         b.reset(&seeds, &mut obs).unwrap();
         (b, obs)
     };
-    let (mut crew, mut obs_crew) = make(3);
+    let (mut pool, mut obs_pool) = make(3);
     let (mut serial, mut obs_serial) = make(1);
-    assert!(crew.parallel() && !serial.parallel());
+    assert!(pool.parallel() && !serial.parallel());
     let mut endings = 0;
     for step in 0..400 {
         let actions: Vec<Action> = (0..n)
@@ -487,21 +468,21 @@ fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
         if step % 50 == 7 {
             std::thread::sleep(searoom_sim::batch::HELPER_WAIT * 4);
         }
-        crew.step(&actions, &mut obs_crew).unwrap();
+        pool.step(&actions, &mut obs_pool).unwrap();
         serial.step(&actions, &mut obs_serial).unwrap();
-        check_columns(&crew);
+        check_columns(&pool);
         check_columns(&serial);
-        assert_eq!(bits(&obs_crew), bits(&obs_serial), "step {step}");
-        assert_eq!(crew.ended(), serial.ended(), "step {step}");
-        endings += crew.ended().iter().filter(|&&e| e).count();
+        assert_eq!(bits(&obs_pool), bits(&obs_serial), "step {step}");
+        assert_eq!(pool.ended(), serial.ended(), "step {step}");
+        endings += pool.ended().iter().filter(|&&e| e).count();
         assert_eq!(
-            bits(crew.final_obs()),
+            bits(pool.final_obs()),
             bits(serial.final_obs()),
             "step {step}"
         );
         for i in 0..n {
             assert_eq!(
-                crew.outcomes()[i],
+                pool.outcomes()[i],
                 serial.outcomes()[i],
                 "env {i} step {step}"
             );
@@ -509,7 +490,7 @@ fn a_crew_whose_helpers_went_idle_steps_as_one_thread_does() {
     }
     assert!(endings > 0, "the run must cross autoresets");
     assert_eq!(
-        crew.seeds().collect::<Vec<_>>(),
+        pool.seeds().collect::<Vec<_>>(),
         serial.seeds().collect::<Vec<_>>()
     );
 }
