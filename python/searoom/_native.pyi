@@ -50,7 +50,9 @@ __all__ = [
     "min_time_to_collision",
     "relative",
     "reward_term_names",
+    "reward_term_table",
     "safe_velocity",
+    "shield_mode_names",
     "ship_role_names",
     "time_to_collision",
     "time_to_collision_batch",
@@ -295,6 +297,12 @@ def family_names() -> list[str]:
 
 def reward_term_names() -> list[str]:
     """Reward term names, in the order the reward sums them."""
+
+def reward_term_table() -> list[tuple[str, str, float]]:
+    """The reward terms in summation order: (name, definition, default weight)."""
+
+def shield_mode_names() -> list[str]:
+    """The shield modes an environment accepts (``shield=``), ``off`` included."""
 
 def default_reward_weights() -> dict[str, float]:
     """The default reward weights, by term name."""

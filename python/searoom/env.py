@@ -16,7 +16,7 @@ from searoom._env_doc import fill_env_doc
 from searoom.exceptions import InvalidArgumentError, ResetNeededError
 from searoom.render import HumanWindow, native_renderer, require_display
 
-__all__ = ["DISCRETE_ACTIONS", "FAMILIES", "SearoomEnv", "generate_scenario"]
+__all__ = ["DISCRETE_ACTIONS", "FAMILIES", "SHIELD_MODES", "SearoomEnv", "generate_scenario"]
 
 FAMILIES: tuple[str, ...] = tuple(_native.family_names())
 """Scenario family names (each also with the suffix ``_rough``)."""
@@ -24,7 +24,9 @@ FAMILIES: tuple[str, ...] = tuple(_native.family_names())
 DISCRETE_ACTIONS: tuple[str, ...] = tuple(_native.discrete_action_names())
 """Names of the discrete manoeuvres, by action index."""
 
-_SHIELD_MODES = ("hivo", "vo", "ivo", "off")
+SHIELD_MODES: tuple[str, ...] = tuple(_native.shield_mode_names())
+"""The shield modes of ``shield=`` (``off`` for none), as the native module names them."""
+
 _ACTION_TYPES = ("continuous", "discrete")
 _INFLATIONS = ("d_safe", "adaptive", "none")
 _RENDER_MODES = ("human", "rgb_array")
@@ -473,8 +475,8 @@ def native_config(
 ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     """The native (config, shield, params) dicts of the environment arguments, with the string
     choices checked here (the Rust side checks every value, and names the field)."""
-    if shield not in _SHIELD_MODES:
-        raise InvalidArgumentError(f"shield={shield!r}: expected one of {_SHIELD_MODES}")
+    if shield not in SHIELD_MODES:
+        raise InvalidArgumentError(f"shield={shield!r}: expected one of {SHIELD_MODES}")
     if action_type not in _ACTION_TYPES:
         raise InvalidArgumentError(f"action_type={action_type!r}: expected one of {_ACTION_TYPES}")
     if inflation not in _INFLATIONS:

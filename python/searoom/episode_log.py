@@ -68,6 +68,8 @@ import numpy as np
 
 from searoom import _native
 
+_SHIELD_MODES = tuple(_native.shield_mode_names())
+
 __all__ = [
     "ENCOUNTER_ROLES",
     "SCHEMA",
@@ -348,8 +350,8 @@ def validate_episode_log(log: Any) -> None:
     for key in ("policy", "shield"):
         if not isinstance(_need(log, key, ""), str):
             _fail(key, "expected a string")
-    if log["shield"] not in ("off", "vo", "ivo", "hivo"):
-        _fail("shield", f"expected off, vo, ivo or hivo, got {log['shield']!r}")
+    if log["shield"] not in _SHIELD_MODES:
+        _fail("shield", f"expected one of {', '.join(_SHIELD_MODES)}, got {log['shield']!r}")
 
     steps = _need(log, "steps", "")
     n_steps = len(_need(steps, "t", "steps"))

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from searoom.env import DISCRETE_ACTIONS
+from searoom.env import SHIELD_MODES as ENV_SHIELD_MODES
 from searoom.exceptions import InvalidArgumentError, MissingFileError
 
 __all__ = [
@@ -42,7 +43,7 @@ BUILTIN_POLICIES = ("random", "goal", "vo")
 #: How a policy can be deployed: the environment's shield modes, and ``colreg``, the ``hivo``
 #: shield with its COLREG manoeuvre setting (``shield_config={"colreg_manoeuvre": {}}``),
 #: which keeps the executed velocity inside the COLREG-admissible set of each encounter.
-SHIELD_MODES = ("off", "vo", "ivo", "hivo", "colreg")
+SHIELD_MODES = (*ENV_SHIELD_MODES, "colreg")
 
 
 def shield_kwargs(shield: str) -> dict[str, Any]:

@@ -15,7 +15,7 @@ use searoom_sim::env::observation::{
 };
 use searoom_sim::{
     Action, ActionKind, DISCRETE_ACTIONS, Encounter, Env, EnvConfig, EnvState, FAMILIES,
-    FamilyParams, RewardTerms, RewardWeights, RuleViolations, ScenarioSource, Shield, ShieldConfig,
+    FamilyParams, REWARD_TERMS, RewardTerms, RuleViolations, SHIELD_MODES, ScenarioSource, Shield, ShieldConfig,
     StepOutcome, Vec2, generate_by_name, next_episode_seed,
 };
 
@@ -457,7 +457,7 @@ pub(crate) fn family_names() -> Result<Vec<&'static str>> {
 /// Reward term names, in the order the reward sums them.
 #[pyfunction]
 pub(crate) fn reward_term_names() -> Result<Vec<&'static str>> {
-    guard(|| Ok(RewardTerms::NAMES.to_vec()))
+    guard(|| Ok(REWARD_TERMS.iter().map(|t| t.name).collect()))
 }
 
 /// The default reward weights, by term name.
@@ -465,14 +465,28 @@ pub(crate) fn reward_term_names() -> Result<Vec<&'static str>> {
 pub(crate) fn default_reward_weights(py: Python<'_>) -> Result<Bound<'_, PyDict>> {
     guard(|| {
         let d = PyDict::new(py);
-        for (name, w) in RewardTerms::NAMES
-            .iter()
-            .zip(RewardWeights::default().as_array())
-        {
-            d.set_item(name, w)?;
+        for t in REWARD_TERMS {
+            d.set_item(t.name, t.default_weight)?;
         }
         Ok(d)
     })
+}
+
+/// The reward terms, in the order the reward sums them: (name, definition, default weight).
+#[pyfunction]
+pub(crate) fn reward_term_table() -> Result<Vec<(&'static str, &'static str, f64)>> {
+    guard(|| {
+        Ok(REWARD_TERMS
+            .iter()
+            .map(|t| (t.name, t.definition, t.default_weight))
+            .collect())
+    })
+}
+
+/// The shield modes an environment accepts (`shield=`), `off` included.
+#[pyfunction]
+pub(crate) fn shield_mode_names() -> Result<Vec<&'static str>> {
+    guard(|| Ok(SHIELD_MODES.iter().map(|(name, _)| *name).collect()))
 }
 
 /// The observation feature tables: (own, slot), each a list of (name, meaning, scale).

@@ -38,7 +38,8 @@ mod _native {
     #[pymodule_export]
     use crate::env::{
         PyEnv, default_reward_weights, discrete_action_names, encounter_names, family_names,
-        feature_table, generate_scenario, reward_term_names, ship_role_names,
+        feature_table, generate_scenario, reward_term_names, reward_term_table, shield_mode_names,
+        ship_role_names,
     };
     #[pymodule_export]
     use crate::error::{
