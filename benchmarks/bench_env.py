@@ -15,6 +15,7 @@ import time
 
 import gymnasium as gym
 import numpy as np
+
 import searoom
 
 

@@ -16,6 +16,7 @@ import time
 
 import gymnasium as gym
 import numpy as np
+
 import searoom
 
 _WARM_STEPS = 120

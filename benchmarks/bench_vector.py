@@ -41,6 +41,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
 import searoom
 from searoom.env import SearoomEnv, generate_scenario
 from searoom.vector import SearoomVectorEnv
@@ -247,9 +248,10 @@ def memory_check(total: int = 10_000_000, n: int = 256) -> None:
 
 
 def ppo_check(timesteps: int = 16_384, n_envs: int = 8) -> None:
-    from searoom.vector import make_sb3_vec_env
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
+
+    from searoom.vector import make_sb3_vec_env
 
     rows = []
     for name, make in (

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from searoom.env import SearoomEnv, generate_scenario
 from searoom.exceptions import InvalidArgumentError, ResetNeededError
 from searoom.vector import SearoomVectorEnv

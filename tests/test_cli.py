@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import pytest
+
 from searoom.episode_log import read_episode_log
 from searoom.evaluation import video_available
 

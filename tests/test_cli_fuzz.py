@@ -8,6 +8,7 @@ import os
 
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
+
 from searoom.cli import MAX_EPISODES, main
 from searoom.outputs import OutputFolder
 

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+
 from searoom import colregs
 from searoom.episode_log import SchemaError, write_episode_log
 from searoom.evaluation import run_episodes, scenario_case

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from searoom.env import MAX_NESTING, SearoomEnv
 from searoom.exceptions import InvalidArgumentError, ResetNeededError
 from searoom.vector import SearoomVectorEnv

@@ -8,8 +8,9 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
-import searoom
 from gymnasium.utils.env_checker import check_env
+
+import searoom
 from searoom import InvalidArgumentError, ResetNeededError, SearoomEnv
 from searoom.env import DISCRETE_ACTIONS, generate_scenario
 

@@ -7,6 +7,7 @@ import re
 
 import numpy as np
 import pytest
+
 from searoom import evaluation as ev
 from searoom.episode_log import (
     ENCOUNTER_ROLES,

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+
 import searoom
 from searoom import _native, exceptions
 from searoom import geometry as g

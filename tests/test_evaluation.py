@@ -7,6 +7,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+
 import searoom
 from searoom import evaluation as ev
 from searoom.policies import goal_actions, load_policy

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from searoom import _native
 from searoom.colregs import AUDIT_DEFAULTS
 from searoom.env import SearoomEnv, generate_scenario

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import oracle
 import pytest
+
 from searoom import geometry as g
 from searoom.exceptions import InvalidArgumentError
 

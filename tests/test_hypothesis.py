@@ -8,6 +8,7 @@ import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
+
 from searoom import geometry as g
 from searoom.exceptions import InvalidArgumentError
 

@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from test_cli import cli
+
 from searoom import policies
 from searoom.exceptions import InvalidArgumentError
 from searoom.policies import load_policy, read_obs_normalization, write_obs_normalization
-from test_cli import cli
 
 sb3 = pytest.importorskip("stable_baselines3")
 
@@ -132,8 +133,9 @@ def test_a_garbage_pickle_named_by_the_user(model_dir, tmp_path):
 
 
 def _vecnormalize(norm_obs=True):
-    from searoom.vector import make_sb3_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
+
+    from searoom.vector import make_sb3_vec_env
 
     venv = VecNormalize(make_sb3_vec_env("searoom/HeadOn-v0", 2, seed=1), norm_obs=norm_obs)
     venv.reset()
@@ -264,6 +266,7 @@ def test_every_algorithm_loads_without_unpickling(tmp_path, monkeypatch):
     """PPO, SAC and DQN models (continuous and discrete) load with every pickled entry
     replaced, and act exactly as stable-baselines3's own load of the same file."""
     import cloudpickle
+
     from searoom.vector import make_sb3_vec_env
 
     def no_unpickling(*_args, **_kw):

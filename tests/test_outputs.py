@@ -6,6 +6,7 @@ import json
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from searoom.exceptions import InvalidArgumentError
 from searoom.outputs import MANIFEST, OutputFolder
 

@@ -5,6 +5,7 @@ import json
 
 import numpy as np
 import pytest
+
 from searoom import InvalidArgumentError, SearoomEnv, _native
 
 matplotlib = pytest.importorskip(
@@ -12,6 +13,7 @@ matplotlib = pytest.importorskip(
 )
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
 from searoom.plot import ENCOUNTER_COLOURS, plot_episode_log  # noqa: E402
 
 

@@ -9,8 +9,9 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
-import searoom
 from gymnasium.utils.env_checker import check_env
+
+import searoom
 from searoom import InvalidArgumentError, ResetNeededError, SearoomEnv, _native, geometry
 from searoom.env import generate_scenario
 from searoom.render import display_problem, write_video

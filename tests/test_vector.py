@@ -10,12 +10,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
-import searoom
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
+
+import searoom
 from searoom import InternalError, InvalidArgumentError, ResetNeededError, SearoomEnv
 from searoom.env import generate_scenario
 from searoom.vector import SearoomVecEnv, SearoomVectorEnv, make_sb3_vec_env
-from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
 
 def short_scenario(family: str, seed: int, time_limit: float) -> dict[str, Any]:

@@ -22,6 +22,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import train  # noqa: E402  (the script beside this one)
+
 from searoom import evaluation as ev  # noqa: E402
 from searoom.episode_log import write_episode_log  # noqa: E402
 from searoom.outputs import OutputFolder  # noqa: E402

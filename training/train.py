@@ -27,8 +27,9 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-import searoom
 import yaml
+
+import searoom
 from searoom import evaluation as ev
 from searoom.exceptions import InvalidArgumentError
 from searoom.outputs import OutputFolder

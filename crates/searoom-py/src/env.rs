@@ -15,8 +15,8 @@ use searoom_sim::env::observation::{
 };
 use searoom_sim::{
     Action, ActionKind, DISCRETE_ACTIONS, Encounter, Env, EnvConfig, EnvState, FAMILIES,
-    FamilyParams, REWARD_TERMS, RewardTerms, RuleViolations, SHIELD_MODES, ScenarioSource, Shield, ShieldConfig,
-    StepOutcome, Vec2, generate_by_name, next_episode_seed,
+    FamilyParams, REWARD_TERMS, RewardTerms, RuleViolations, SHIELD_MODES, ScenarioSource, Shield,
+    ShieldConfig, StepOutcome, Vec2, generate_by_name, next_episode_seed,
 };
 
 use crate::config::{from_py, to_py};
