@@ -18,6 +18,9 @@ use crate::error::Result;
 pub(super) struct InRange {
     pub(super) cones: usize,
     pub(super) standing_on: bool,
+    /// The manoeuvre setting's encounters hold a stand-on role and no give-way one: own ship
+    /// keeps its course and speed (Rule 17(a)(i)) rather than follow the command.
+    pub(super) keep_course: bool,
 }
 
 impl Shield {
@@ -90,7 +93,9 @@ impl Shield {
         let mut in_range = InRange {
             cones: 0,
             standing_on: false,
+            keep_course: false,
         };
+        let mut giving_way = false;
         let manoeuvre = cfg.colreg_manoeuvre.filter(|_| cfg.colreg);
         if manoeuvre.is_some() && self.remembered.len() < contacts.len() {
             self.remembered.resize(contacts.len(), None);
@@ -130,6 +135,10 @@ impl Shield {
             }
             if !cfg.colreg {
                 continue;
+            }
+            if remembered.is_some() {
+                giving_way |= role.is_give_way();
+                in_range.keep_course |= role == Encounter::CrossingStandOn;
             }
             let tcpa = cpa_unchecked(p, rel).tcpa;
             let hold_until = match (manoeuvre, remembered) {
@@ -188,7 +197,13 @@ impl Shield {
             let near = (m.pass_time * v_r.norm()).max(m.pass_lengths * 2.0 * own.radius);
             manoeuvre::push_bounds(&mut self.rules, own.position, area, near)?;
             manoeuvre::push_bounds(&mut self.heading_rules, own.position, area, near)?;
+            // Where the bounds rule acts, a stand-on ship short of sea room follows the
+            // command again rather than keep on along or towards the edge.
+            if manoeuvre::edge_gap(own.position, area) <= near {
+                in_range.keep_course = false;
+            }
         }
+        in_range.keep_course &= !giving_way;
         // The passing-side rules first, then the manoeuvre's heading rules.
         self.side_rules = self.rules.len();
         self.rules.extend_from_slice(&self.heading_rules);

@@ -40,6 +40,9 @@ use crate::error::{Result, invalid, positive};
 ///   the audit's: the contact's `tcpa` has fallen to `early_fraction` of its value at onset (or
 ///   to [`super::Rule17Config::tcpa`] if that is sooner) with risk remaining; while the risk
 ///   is gone the hold lasts to the pass. After the point, in a crossing, no turn to port.
+///   While own ship stands on and gives way to no one, the selection aims at the course and
+///   speed it had when that began, not at the command: where the hold cannot be kept, it
+///   deviates the least that safety needs, and the command cannot turn it back before the pass.
 /// - Near the scenario's bounds (within `pass_time` of travel), no velocity out of them.
 ///
 /// These are rules, not cones: when they leave nothing safe they fall back by group (the
@@ -326,6 +329,14 @@ pub(super) fn push_bounds(
         }
     }
     Ok(())
+}
+
+/// The least distance from `q` to an edge of the area (south-west `lo`, north-east `hi`).
+pub(super) fn edge_gap(q: Vec2, (lo, hi): ([f64; 2], [f64; 2])) -> f64 {
+    (q.x - lo[0])
+        .min(hi[0] - q.x)
+        .min(q.y - lo[1])
+        .min(hi[1] - q.y)
 }
 
 /// One step's inputs to [`Shield::build`].

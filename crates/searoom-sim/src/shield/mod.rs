@@ -112,6 +112,8 @@ pub struct Shield {
     /// Velocity over ground at the start of the current stand-on hold (kept across steps so
     /// that the tolerances do not let the course creep step by step).
     hold_reference: Option<Vec2>,
+    /// The velocity a stand-on ship keeps while giving way to no one (manoeuvre setting).
+    keep_reference: Option<Vec2>,
     /// Per contact (by place in the list): its encounter as the manoeuvre setting saw it begin.
     remembered: Vec<Option<Remembered>>,
     /// The hold's look-ahead for the stand-on contacts this step (s).
@@ -209,6 +211,7 @@ impl Shield {
             bounds: None,
             scratch: SelectionScratch::with_capacity(n_obstacles),
             hold_reference: None,
+            keep_reference: None,
             remembered: Vec::with_capacity(n_obstacles),
             hold_horizon: f64::INFINITY,
             reach_sector: None,
@@ -226,6 +229,7 @@ impl Shield {
     /// episode.
     pub fn reset(&mut self) {
         self.hold_reference = None;
+        self.keep_reference = None;
         self.remembered.clear();
     }
 

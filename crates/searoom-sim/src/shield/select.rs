@@ -84,6 +84,16 @@ impl Shield {
             Some(vcs.bounding_disc()),
         )?;
 
+        // Standing on in the manoeuvre setting's encounters and giving way in none: the
+        // selection aims at the course and speed own ship had when that began, not at the
+        // command, so that a released hold (Rule 17(b)) or a cone's push costs the least
+        // deviation and the command cannot turn own ship back before the pass.
+        let target = if in_range.keep_course {
+            *self.keep_reference.get_or_insert(v_r)
+        } else {
+            self.keep_reference = None;
+            commanded
+        };
         let mut stand_on_held = false;
         let mut out: Option<SafeVelocity> = None;
         let hold = if !in_range.standing_on {
@@ -100,7 +110,7 @@ impl Shield {
                 self.held[i] = self.held[i].with_horizon(short)?;
             }
             let o = safe_velocity_with_rules_untimed(
-                commanded,
+                target,
                 &hold,
                 &self.held,
                 &self.rules,
@@ -117,24 +127,29 @@ impl Shield {
         }
         let mut out = match out {
             Some(o) => o,
-            None => self.select_in(commanded, vcs)?,
+            None => self.select_in(target, vcs)?,
         };
         if cfg.colreg && cfg.colreg_manoeuvre.is_some() {
             let step = (kind, own, contacts, statics, roles);
-            out = self.manoeuvre_fallbacks(out, commanded, vcs, step)?;
+            out = self.manoeuvre_fallbacks(out, target, vcs, step)?;
         }
         if out.infeasible && self.obstacles.len() < in_range.cones {
             // The fallback ranks velocities by their TTC against every cone, beyond its
             // horizon too: it needs the cones left out.
             self.build(kind, own, contacts, statics, roles, None)?;
-            out = self.select_in(commanded, vcs)?;
+            out = self.select_in(target, vcs)?;
         }
         let executed = out.velocity;
+        let (intervened, correction) = if target == commanded {
+            (out.intervened, out.correction)
+        } else {
+            (executed != commanded, (executed - commanded).norm())
+        };
         Ok(ShieldReport {
-            intervened: out.intervened,
+            intervened,
             commanded,
             executed,
-            correction: out.correction,
+            correction,
             infeasible: out.infeasible,
             rules_relaxed: out.rules_relaxed,
             stand_on_held,

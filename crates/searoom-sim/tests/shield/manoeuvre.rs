@@ -85,6 +85,85 @@ fn the_manoeuvre_setting_holds_stand_on_until_the_rule17_point() {
 }
 
 #[test]
+fn a_stand_on_ship_keeps_its_course_against_the_command_to_the_pass() {
+    // The crossing of the test above, with a goal 45 degrees to starboard. Past the plain
+    // hold (tcpa 60 s) the plain shield follows the command; the manoeuvre setting keeps
+    // aiming at the course and speed it had when standing on began, through its hold and
+    // after the Rule 17 point (tcpa 40 s), deviating only as far as the cone needs, and
+    // reports the command it was given.
+    let (own, _) = own_usv();
+    let preset = VesselPreset::usv();
+    let roles = [Some(Encounter::CrossingStandOn)];
+    let mut plain = Shield::new(ShieldConfig::default()).unwrap();
+    let mut shield = Shield::new(manoeuvre_config()).unwrap();
+    let off_north = |u: Vec2| (u.y.atan2(u.x) - FRAC_PI_2).abs().to_degrees();
+    let command = v(2.0, 2.0);
+    let (mut kept, mut followed) = (0, 0);
+    for k in 0..=50 {
+        let t = k as f64;
+        let target = contact(-240.0 + 3.0 * t, 240.0, 3.0, 0.0, 2.2);
+        let state = VesselState::new(v(0.0, 3.0 * t), FRAC_PI_2, 3.0);
+        let here = OwnKinematics {
+            position: state.position,
+            velocity_over_ground: state.velocity_over_ground(Vec2::zeros()),
+            ..own
+        };
+        let vcs = vcs(&preset, &state, 1.0, Vec2::zeros()).unwrap();
+        let a = plain
+            .filter(command, &here, &vcs, &[target], &[], &roles)
+            .unwrap();
+        let b = shield
+            .filter(command, &here, &vcs, &[target], &[], &roles)
+            .unwrap();
+        assert!(!b.infeasible, "t = {t}: {b:?}");
+        assert_eq!(b.commanded, command);
+        assert_eq!(b.intervened, b.executed != command);
+        assert!((b.correction - (b.executed - command).norm()).abs() < 1e-12);
+        // Never farther from the course than the plain shield, which turns for the goal.
+        assert!(
+            off_north(b.executed) <= off_north(a.executed) + 1e-9,
+            "t = {t}"
+        );
+        let tcpa = 80.0 - t;
+        if tcpa < 60.0 && tcpa > 42.0 {
+            // Between the plain hold's end and (a step short of) the Rule 17 point.
+            followed += usize::from(off_north(a.executed) > 5.0);
+            kept += usize::from(off_north(b.executed) < 1.0);
+        }
+    }
+    assert!(
+        followed == 17 && kept == 17,
+        "followed {followed}, kept {kept}"
+    );
+}
+
+#[test]
+fn a_stand_on_ship_that_also_gives_way_follows_its_give_way_rules() {
+    // A second contact from starboard that own ship must give way to: keeping the course
+    // gives way to the starboard alteration.
+    let (own, vcs) = own_usv();
+    let stand_on = contact(-240.0, 240.0, 3.0, 0.0, 2.2);
+    let give_way = contact(300.0, 300.0, -3.0, 0.0, 2.2);
+    let roles = [
+        Some(Encounter::CrossingStandOn),
+        Some(Encounter::CrossingGiveWay),
+    ];
+    let mut shield = Shield::new(manoeuvre_config()).unwrap();
+    let r = shield
+        .filter(
+            own.velocity_over_ground,
+            &own,
+            &vcs,
+            &[stand_on, give_way],
+            &[],
+            &roles,
+        )
+        .unwrap();
+    let turn = -(r.executed.y.atan2(r.executed.x) - FRAC_PI_2).to_degrees();
+    assert!(turn > 5.0, "{turn}: {r:?}");
+}
+
+#[test]
 fn the_manoeuvre_setting_is_validated() {
     let bad = |m: ManoeuvreConfig| {
         ShieldConfig {
