@@ -575,3 +575,69 @@ fn gaps_end_an_encounter() {
     assert_eq!(e.end_reason, EndReason::TargetLost);
     assert_eq!(e.end_t, 29.0);
 }
+
+/// A USV north at 3 m/s that turns 60 degrees to starboard at 20 degrees per second from
+/// t = 10 s, its positions integrated along the arc (as the simulator's are), sampled each
+/// second; and a current of `drift` (east, north) m/s under it.
+fn arc_turn(n: usize, drift: (f64, f64)) -> Ship {
+    let usv = VesselPreset::usv();
+    let sub = 100;
+    let course_at = |t: f64| (20.0 * (t - 10.0)).clamp(0.0, 60.0);
+    let (mut x, mut y) = (0.0, 0.0);
+    let mut ship = Ship {
+        length: usv.length,
+        radius: usv.collision_radius(),
+        x: Vec::new(),
+        y: Vec::new(),
+        heading: Vec::new(),
+        speed: Vec::new(),
+    };
+    for k in 0..n {
+        let t = k as f64 * DT;
+        ship.x.push(x);
+        ship.y.push(y);
+        ship.heading.push((90.0 - course_at(t)).to_radians());
+        ship.speed.push(3.0);
+        for j in 0..sub {
+            let h = (90.0 - course_at(t + (j as f64 + 0.5) * DT / sub as f64)).to_radians();
+            x += (3.0 * h.cos() + drift.0) * DT / sub as f64;
+            y += (3.0 * h.sin() + drift.1) * DT / sub as f64;
+        }
+    }
+    ship
+}
+
+/// A ship lying still at `range` on compass bearing `bearing` from `from`.
+fn lying_still(n: usize, from: (f64, f64), bearing: f64, range: f64) -> Ship {
+    let b = (90.0 - bearing).to_radians();
+    let p = (from.0 + range * b.cos(), from.1 + range * b.sin());
+    sail(n, p, 180.0, 0.0, &[])
+}
+
+#[test]
+fn a_turn_in_progress_opens_no_encounter_its_present_motion_does_not_have() {
+    // At t = 11 s own heading is 20 degrees, but over the last second it sailed about 10: a
+    // ship lying 400 m off on bearing 10 is in line with that mean, yet 69 m off the present
+    // course (the passing distance is 60 m), and farther off every later one.
+    let own = arc_turn(120, (0.0, 0.0));
+    let at = (own.x[11], own.y[11]);
+    let still = lying_still(120, at, 10.0, 400.0);
+    let v = run(&own, &[&still]);
+    assert!(v.is_empty(), "{v:#?}");
+    // Straight at it on the present course, the same ship is an encounter.
+    let ahead = lying_still(120, at, 20.0, 400.0);
+    assert_eq!(run(&own, &[&ahead]).len(), 1);
+}
+
+#[test]
+fn drift_shown_by_the_positions_counts_in_the_velocity_over_ground() {
+    // A current of 1 m/s east under own ship heading north: over ground it makes good
+    // (1, 3) m/s, about 18 degrees east of its heading, and a ship lying on that line is an
+    // encounter although it lies 18 degrees off the bow.
+    let own = arc_turn(9, (1.0, 0.0)); // no turn before t = 10 s
+    let good = (1f64).atan2(3.0).to_degrees();
+    let on_track = lying_still(9, (0.0, 0.0), good, 300.0);
+    assert_eq!(run(&own, &[&on_track]).len(), 1);
+    let on_heading = lying_still(9, (0.0, 0.0), 0.0, 300.0);
+    assert!(run(&own, &[&on_heading]).is_empty());
+}

@@ -12,7 +12,8 @@
 //!   3 m/s gets 60 m and 200 s; a 150 m ship at 7.7 m/s 450 m and 580 s.
 //! - **Onset**: the first sample at which the pair is closing into risk of collision:
 //!   `0 < tcpa <= t_h` and `dcpa <= d_pass` (the unmanoeuvred CPA would not be well clear),
-//!   from the velocities over ground (finite differences of the positions). `d_pass` and `t_h`
+//!   from the velocities over ground (each sample's heading and speed through the water plus
+//!   the drift the positions show over the adjacent interval). `d_pass` and `t_h`
 //!   are fixed at onset for the rest of the encounter.
 //! - **Role**: [`classify_sector`] at onset (Rule 13 stern sector, Rule 14 head-on half-width,
 //!   Rule 15 otherwise), held until the end.
@@ -371,15 +372,23 @@ impl Kinematics {
             })
             .collect();
         let p: Vec<Vec2> = (0..n).map(|k| Vec2::new(track.x[k], track.y[k])).collect();
+        // Over ground: the sample's own velocity through the water plus the drift (current,
+        // leeway) that the positions show over the adjacent interval. A plain difference of
+        // positions would be the interval's mean, which lags a turn by half an interval and
+        // can open an encounter that the ship's present motion does not have.
+        let water: Vec<Vec2> = (0..n)
+            .map(|k| unit(track.heading[k]) * track.speed[k])
+            .collect();
+        let drift =
+            |a: usize, b: usize| (p[b] - p[a]) / (t[b] - t[a]) - (water[a] + water[b]) / 2.0;
         let v = (0..n)
             .map(|k| {
-                let diff = |a: usize, b: usize| (p[b] - p[a]) / (t[b] - t[a]);
                 if k > 0 && present[k] && present[k - 1] {
-                    diff(k - 1, k)
+                    water[k] + drift(k - 1, k)
                 } else if k + 1 < n && present[k] && present[k + 1] {
-                    diff(k, k + 1)
+                    water[k] + drift(k, k + 1)
                 } else {
-                    unit(track.heading[k]) * track.speed[k]
+                    water[k]
                 }
             })
             .collect();
