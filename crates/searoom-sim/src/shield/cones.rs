@@ -103,13 +103,20 @@ impl Shield {
         self.hold_horizon = cfg.rule17.tcpa;
         for (i, c) in contacts.iter().enumerate() {
             let p = c.position - own.position;
-            if p.norm_squared() > range_sq {
+            // Beyond the cones' range the manoeuvre setting still follows the contact: its
+            // encounters begin where the audit's do, which for large ships is several ranges
+            // out, and their rules (no cone) apply from then on.
+            let in_reach = p.norm_squared() <= range_sq;
+            if !in_reach && manoeuvre.is_none() {
                 continue;
             }
-            in_range.cones += 1;
             let rel = v_r - c.velocity;
-            let mut r =
-                self.inflated_radius(own.radius + c.radius, p, rel, cfg.obstacle_accel_max)?;
+            let mut r = if in_reach {
+                in_range.cones += 1;
+                self.inflated_radius(own.radius + c.radius, p, rel, cfg.obstacle_accel_max)?
+            } else {
+                0.0
+            };
             let mut role = roles.get(i).copied().flatten().unwrap_or_default();
             let mut remembered = None;
             let mut risk = true;
@@ -129,7 +136,7 @@ impl Shield {
                     r = r.max(tracked.pass_radius);
                 }
             }
-            let built = may_reach(kind, p, c.velocity, r);
+            let built = in_reach && may_reach(kind, p, c.velocity, r);
             if built {
                 push(&mut self.obstacles, kind, p, c.velocity, r)?;
             }
@@ -174,7 +181,7 @@ impl Shield {
                 // After the Rule 17 point: no alteration to port (Rule 17(c)).
                 push_port_of(&mut self.heading_rules, direction_angle(v_r))?;
             }
-            if role.is_stand_on() && tcpa > hold_until {
+            if in_reach && role.is_stand_on() && tcpa > hold_until {
                 self.hold_horizon = self.hold_horizon.min(hold_until);
                 // A cone left out stays out at the hold's shorter horizon.
                 in_range.standing_on = true;

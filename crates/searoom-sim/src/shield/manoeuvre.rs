@@ -44,6 +44,9 @@ use crate::error::{Result, invalid, positive};
 ///   speed it had when that began, not at the command: where the hold cannot be kept, it
 ///   deviates the least that safety needs, and the command cannot turn it back before the pass.
 /// - Near the scenario's bounds (within `pass_time` of travel), no velocity out of them.
+/// - Every sensed contact is followed, beyond [`super::ShieldConfig::range`] too: a large
+///   ship's encounters begin several ranges out, and their rules apply from there (only the
+///   contacts in range get cones).
 ///
 /// These are rules, not cones: when they leave nothing safe they fall back by group (the
 /// heading rules alone, else the passing-side rules alone) and are reported as relaxed; no

@@ -164,6 +164,35 @@ fn a_stand_on_ship_that_also_gives_way_follows_its_give_way_rules() {
 }
 
 #[test]
+fn the_manoeuvre_setting_follows_contacts_beyond_the_cones_range() {
+    // A 150 m ship crossing from starboard 4.2 km off (beyond the 3 km range of the cones):
+    // for such a pair the passing distance is about 450 m and the horizon some 1,500 s, so
+    // the encounter has begun and own ship alters now, although no cone is built for it.
+    let (own, vcs) = own_usv();
+    let ship = contact(
+        3000.0,
+        3000.0,
+        -3.0,
+        0.0,
+        VesselPreset::large_ship().collision_radius(),
+    );
+    let roles = [Some(Encounter::CrossingGiveWay)];
+    let command = own.velocity_over_ground;
+    let turn = |u: Vec2| -(u.y.atan2(u.x) - FRAC_PI_2).to_degrees();
+    let mut plain = Shield::new(ShieldConfig::default()).unwrap();
+    let r = plain
+        .filter(command, &own, &vcs, &[ship], &[], &roles)
+        .unwrap();
+    assert!(r.cones == 0 && !r.intervened, "{r:?}");
+    let mut shield = Shield::new(manoeuvre_config()).unwrap();
+    let r = shield
+        .filter(command, &own, &vcs, &[ship], &[], &roles)
+        .unwrap();
+    assert_eq!(r.cones, 0, "{r:?}");
+    assert!(!r.rules_relaxed && turn(r.executed) > 5.0, "{r:?}");
+}
+
+#[test]
 fn the_manoeuvre_setting_is_validated() {
     let bad = |m: ManoeuvreConfig| {
         ShieldConfig {
