@@ -48,25 +48,33 @@ fn the_manoeuvre_setting_commits_to_a_large_starboard_alteration() {
     assert!((p - w * tcpa).norm() >= 60.0, "{r:?}");
 }
 
+/// Own ship north at 3 m/s from the origin and a ship from port heading east at 3 m/s, both
+/// reaching (0, 240) at t = 80 s: own kinematics, VCS and the contact at time `t`.
+fn crossing_from_port_at(t: f64) -> (OwnKinematics, Vcs, ContactDisc) {
+    let (own, _) = own_usv();
+    let state = VesselState::new(v(0.0, 3.0 * t), FRAC_PI_2, 3.0);
+    let here = OwnKinematics {
+        position: state.position,
+        velocity_over_ground: state.velocity_over_ground(Vec2::zeros()),
+        ..own
+    };
+    (
+        here,
+        vcs_of(&state),
+        contact(-240.0 + 3.0 * t, 240.0, 3.0, 0.0, 2.2),
+    )
+}
+
 #[test]
 fn the_manoeuvre_setting_holds_stand_on_until_the_rule17_point() {
     // A ship from port reaching (0, 240) with own ship at t = 80 s: the plain hold ends at
     // tcpa 60 s, the manoeuvre setting's at 40 s (half the tcpa when the role began).
-    let (own, _) = own_usv();
-    let preset = VesselPreset::usv();
     let roles = [Some(Encounter::CrossingStandOn)];
     let mut plain = Shield::new(ShieldConfig::default()).unwrap();
     let mut shield = Shield::new(manoeuvre_config()).unwrap();
-    let mut state = VesselState::new(v(0.0, 0.0), FRAC_PI_2, 3.0);
     for k in 0..=35 {
         let t = k as f64;
-        let target = contact(-240.0 + 3.0 * t, 240.0, 3.0, 0.0, 2.2);
-        let here = OwnKinematics {
-            position: v(0.0, 3.0 * t),
-            velocity_over_ground: state.velocity_over_ground(Vec2::zeros()),
-            ..own
-        };
-        let vcs = vcs(&preset, &state, 1.0, Vec2::zeros()).unwrap();
+        let (here, vcs, target) = crossing_from_port_at(t);
         let command = v(-2.0, 2.0); // a goal to port
         let a = plain
             .filter(command, &here, &vcs, &[target], &[], &roles)
@@ -80,7 +88,6 @@ fn the_manoeuvre_setting_holds_stand_on_until_the_rule17_point() {
         } else if tcpa > 40.0 {
             assert!(!a.stand_on_held && b.stand_on_held, "t = {t}: {a:?} {b:?}");
         }
-        state = VesselState::new(here.position, FRAC_PI_2, 3.0);
     }
 }
 
@@ -91,8 +98,6 @@ fn a_stand_on_ship_keeps_its_course_against_the_command_to_the_pass() {
     // aiming at the course and speed it had when standing on began, through its hold and
     // after the Rule 17 point (tcpa 40 s), deviating only as far as the cone needs, and
     // reports the command it was given.
-    let (own, _) = own_usv();
-    let preset = VesselPreset::usv();
     let roles = [Some(Encounter::CrossingStandOn)];
     let mut plain = Shield::new(ShieldConfig::default()).unwrap();
     let mut shield = Shield::new(manoeuvre_config()).unwrap();
@@ -101,14 +106,7 @@ fn a_stand_on_ship_keeps_its_course_against_the_command_to_the_pass() {
     let (mut kept, mut followed) = (0, 0);
     for k in 0..=50 {
         let t = k as f64;
-        let target = contact(-240.0 + 3.0 * t, 240.0, 3.0, 0.0, 2.2);
-        let state = VesselState::new(v(0.0, 3.0 * t), FRAC_PI_2, 3.0);
-        let here = OwnKinematics {
-            position: state.position,
-            velocity_over_ground: state.velocity_over_ground(Vec2::zeros()),
-            ..own
-        };
-        let vcs = vcs(&preset, &state, 1.0, Vec2::zeros()).unwrap();
+        let (here, vcs, target) = crossing_from_port_at(t);
         let a = plain
             .filter(command, &here, &vcs, &[target], &[], &roles)
             .unwrap();
