@@ -1,4 +1,4 @@
-//! `World::step` with 1, 8, 64 and 512 target ships, constant-velocity and COLREG-compliant.
+//! `World::step` with 1, 8, 64, 512 and 1000 target ships, constant-velocity and COLREG-compliant.
 //!
 //! Ships start on a jittered 300 m grid with random headings at 3 m/s, so the density (and
 //! with it the number of encounters per ship) is the same at every size. The world is put back
@@ -88,7 +88,7 @@ fn bench_step(c: &mut Criterion) {
         ),
     ];
     for (name, behaviour) in &kinds {
-        for n in [1usize, 8, 64, 512] {
+        for n in [1usize, 8, 64, 512, 1000] {
             let start = World::new(&scenario(n, behaviour), 1).expect("valid bench scenario");
             let command = Command {
                 speed: 3.0,

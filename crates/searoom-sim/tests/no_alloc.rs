@@ -110,7 +110,7 @@ fn stepping_allocates_nothing() {
             .traffic()
             .agents()
             .iter()
-            .any(|a| !a.engagements().is_empty()),
+            .any(|a| a.encounters().next().is_some()),
         "some target holds an encounter"
     );
 }

@@ -251,13 +251,14 @@ pub enum Behaviour {
         #[serde(default)]
         cyclic: bool,
     },
-    /// Avoids by the COLREGs: gives way early and to starboard, stands on until Rule 17 lets it
-    /// act; reciprocal agents use IVO/HIVO.
+    /// Avoids by the COLREGs with own ship's planner (the shield's COLREG manoeuvre setting):
+    /// gives way early and to starboard, stands on until Rule 17 lets it act; reciprocal agents
+    /// use IVO/HIVO.
     Colreg {
         /// Cone it avoids with.
         #[serde(default)]
         cone: AvoidanceCone,
-        /// Cone time horizon (s; default: the encounter horizon).
+        /// Its planner's cone time horizon (s; default: the shield's, 120 s).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         horizon: Option<f64>,
         /// Route to resume after avoiding (empty: hold the initial course).

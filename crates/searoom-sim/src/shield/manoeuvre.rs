@@ -164,6 +164,9 @@ pub(super) struct Remembered {
     pub(super) tcpa: f64,
     /// The range at onset (m).
     range: f64,
+    /// The contact's velocity over ground at onset: a contact that gives way too may come
+    /// back to it.
+    contact_velocity: Vec2,
     /// How long the pair has been clear (s); once released, how long since.
     clear_for: f64,
     /// The encounter is over; kept only for the passing distance while near.
@@ -232,6 +235,7 @@ pub(super) fn track(
             course: own_course,
             tcpa: cpa.tcpa,
             range,
+            contact_velocity: v_c,
             clear_for: 0.0,
             released: false,
             altered: false,
@@ -280,10 +284,15 @@ pub(super) fn track(
         }
         if s.altered && !s.resumed {
             let back = Vec2::new(s.course.cos(), s.course.sin()) * v_own.norm();
-            let again = cpa_unchecked(p, back - v_c);
-            s.resumed = s.held_for >= m.hold_time
-                || (again.tcpa <= 0.0 || again.dcpa >= onset_distance)
-                    && !Wedge::colreg(p, v_c)?.contains(back);
+            // Coming back is clear if it is against the contact as it moves now and as it
+            // moved at onset, to which a contact that has altered too may come back.
+            let clear_of = |v: Vec2| -> Result<bool> {
+                let again = cpa_unchecked(p, back - v);
+                Ok((again.tcpa <= 0.0 || again.dcpa >= onset_distance)
+                    && !Wedge::colreg(p, v)?.contains(back))
+            };
+            s.resumed =
+                s.held_for >= m.hold_time || clear_of(v_c)? && clear_of(s.contact_velocity)?;
         }
     }
     Ok(Tracked {

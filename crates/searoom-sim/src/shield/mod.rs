@@ -116,6 +116,13 @@ pub struct Shield {
     keep_reference: Option<Vec2>,
     /// Per contact (by place in the list): its encounter as the manoeuvre setting saw it begin.
     remembered: Vec<Option<Remembered>>,
+    /// With [`Shield::filter_identified`]: the contact id of each entry of `remembered`
+    /// (ascending), and a spare buffer for realigning them to a new contact list.
+    remembered_ids: Vec<usize>,
+    spare: Vec<(usize, Option<Remembered>)>,
+    /// Whether the report measures its times to collision (off for traffic, which reads
+    /// only the executed velocity).
+    report_times: bool,
     /// The hold's look-ahead for the stand-on contacts this step (s).
     hold_horizon: f64,
     /// This step's VCS heading sector as (starboard edge, width) (rad), when not a full circle.
@@ -213,6 +220,9 @@ impl Shield {
             hold_reference: None,
             keep_reference: None,
             remembered: Vec::with_capacity(n_obstacles),
+            remembered_ids: Vec::with_capacity(n_obstacles),
+            spare: Vec::with_capacity(n_obstacles),
+            report_times: true,
             hold_horizon: f64::INFINITY,
             reach_sector: None,
             pass_inflation: true,
@@ -231,6 +241,79 @@ impl Shield {
         self.hold_reference = None;
         self.keep_reference = None;
         self.remembered.clear();
+        self.remembered_ids.clear();
+    }
+
+    /// Whether the report's times to collision are measured (default true); without them
+    /// both read infinity.
+    pub fn set_report_times(&mut self, on: bool) {
+        self.report_times = on;
+    }
+
+    /// Whether anything of an encounter is remembered: a manoeuvre setting's encounter (in
+    /// progress or just released), a stand-on hold or a course kept. A shield that remembers
+    /// nothing and sees no contact at risk would pass the command through.
+    pub fn remembers_encounters(&self) -> bool {
+        self.hold_reference.is_some()
+            || self.keep_reference.is_some()
+            || self.remembered.iter().any(Option::is_some)
+    }
+
+    /// With [`Shield::filter_identified`]: the encounters the manoeuvre setting holds, as
+    /// (contact id, role), not yet released.
+    pub fn identified_encounters(
+        &self,
+    ) -> impl Iterator<Item = (usize, crate::colreg::Encounter)> + '_ {
+        self.remembered_ids
+            .iter()
+            .zip(&self.remembered)
+            .filter_map(|(&id, m)| m.filter(|m| !m.released).map(|m| (id, m.role)))
+    }
+
+    /// [`Shield::filter`] for a contact list that changes from step to step: `ids` (one per
+    /// contact, strictly ascending) say which contact is which, so that each keeps its
+    /// remembered encounter while others come and go (one that leaves the list is forgotten).
+    #[allow(clippy::too_many_arguments)] // filter's inputs plus the ids
+    pub fn filter_identified(
+        &mut self,
+        ids: &[usize],
+        commanded: Vec2,
+        own: &OwnKinematics,
+        vcs: &searoom_geometry::Vcs,
+        contacts: &[ContactDisc],
+        statics: &[StaticDisc],
+        roles: &[Option<crate::colreg::Encounter>],
+    ) -> Result<ShieldReport> {
+        if ids.len() != contacts.len() {
+            return invalid("ids", "must hold one id per contact");
+        }
+        if ids.windows(2).any(|w| w[0] >= w[1]) {
+            return invalid("ids", "must be strictly ascending");
+        }
+        self.align_memory(ids);
+        self.filter(commanded, own, vcs, contacts, statics, roles)
+    }
+
+    /// Puts the remembered encounters in the order of `ids` (ascending), by a merge of the
+    /// two ascending lists; no allocation once the buffers have grown.
+    fn align_memory(&mut self, ids: &[usize]) {
+        self.remembered.resize(self.remembered_ids.len(), None);
+        self.spare.clear();
+        self.spare.extend(
+            self.remembered_ids
+                .iter()
+                .copied()
+                .zip(self.remembered.iter().copied()),
+        );
+        self.remembered.clear();
+        self.remembered_ids.clear();
+        let mut old = self.spare.iter().peekable();
+        for &id in ids {
+            while old.next_if(|(o, _)| *o < id).is_some() {}
+            let kept = old.next_if(|(o, _)| *o == id).and_then(|(_, m)| *m);
+            self.remembered.push(kept);
+            self.remembered_ids.push(id);
+        }
     }
 
     /// The settings.

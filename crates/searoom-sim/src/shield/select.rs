@@ -48,7 +48,11 @@ impl Shield {
         if !inputs_valid(commanded, own, contacts, statics) {
             check_inputs(commanded, own, contacts, statics)?;
         }
-        let min_ttc_before = self.hull_min_ttc(commanded, own, contacts, statics);
+        let min_ttc_before = if self.report_times {
+            self.hull_min_ttc(commanded, own, contacts, statics)
+        } else {
+            f64::INFINITY
+        };
         self.obstacles.clear();
         self.held.clear();
         self.stand_on.clear();
@@ -154,7 +158,7 @@ impl Shield {
             rules_relaxed: out.rules_relaxed,
             stand_on_held,
             min_ttc_before,
-            min_ttc_after: if executed == commanded {
+            min_ttc_after: if executed == commanded || !self.report_times {
                 min_ttc_before
             } else {
                 self.hull_min_ttc(executed, own, contacts, statics)

@@ -8,34 +8,29 @@
 //!   drift so that the track over ground follows `chi`. The next waypoint is taken within the
 //!   acceptance radius or once the ship is abeam of the leg's end; a cyclic route starts again,
 //!   an open one ends holding its last course as its heading.
-//! - `colreg`: follows its route (or initial course) and, per neighbour, holds an
-//!   [`EncounterTracker`] role from its own point of view (at most [`MAX_ENGAGED`] at once). A
-//!   role that must act (head-on, crossing give-way, overtaking) makes it avoid that neighbour;
-//!   a stand-on role (crossing stand-on, overtaken) keeps course and speed until Rule 17 lets it
-//!   act: while the risk persists (the give-way ship has not removed it) with `tcpa` at or below
-//!   [`TrafficConfig::stand_on_act_tcpa`]; from then on it acts until the role is released.
-//!   Avoiding means: the nearest velocity, at the route speed, to the route velocity that lies
-//!   outside (a) the neighbour's cone with radius [`TrafficConfig::pass_distance`], truncated
-//!   at the behaviour's horizon: of the configured kind (VO, IVO or HIVO) in a head-on
-//!   encounter, where both ships alter and the reciprocal cones share the avoidance, and the
-//!   full VO otherwise (the other ship stands on, or has failed to give way, so only the VO
-//!   holds against it), and (b), while the pair still closes, the Rule 14/15 side constraint:
-//!   the quarter-plane of relative velocities that close while passing with the neighbour on
-//!   the starboard side (`p.w > 0`, `det(p, w) > 0`, `p` the neighbour's relative position,
-//!   `w` the relative velocity), expressed as an untruncated cone of half-angle 45 degrees
-//!   about `p` turned 45 degrees to port. With (b) the only ways out are to starboard
-//!   (passing port to port, astern of a crossing ship) or away, so the manoeuvre is a clear
-//!   starboard turn; it also keeps a Rule 17 stand-on ship from turning to port. The selection
-//!   is the geometry crate's exact [`safe_velocity`] over a fixed-speed circle (any heading: the
-//!   autopilot turns towards it over as many intervals as it needs). A colreg ship also avoids
-//!   static obstacles its route velocity would hit within [`TrafficConfig::static_horizon`].
-//!   A turn smaller than [`TrafficConfig::min_alteration_deg`] is enlarged to it when that is
-//!   as clear. Once chosen, the manoeuvre is held while it stays clear and the avoided ship is
-//!   not yet past its closest approach (Rule 8(d)).
-//!   The route is resumed by itself: once the route velocity is outside every cone (the pair has
-//!   passed) it is selected unchanged.
-//! - `non_compliant: wrong_way`: as `colreg`, but the side constraint is mirrored, so it turns to
-//!   port when it should give way, and it never acts as the stand-on ship.
+//! - `colreg`: follows its route (or initial course) through its own planner, the one own
+//!   ship's `vo` policy uses: a [`crate::Shield`] in the COLREG manoeuvre setting
+//!   ([`planner_config`]: the behaviour's cone kind, the passing-side rules, the setting's
+//!   encounters, alteration, Rule 17 hold and pass distance), with the route velocity as the
+//!   command, the target's own reachable set as the VCS, its nearest
+//!   [`MAX_PLANNED_CONTACTS`] neighbours within [`TrafficConfig::awareness_range`] as contacts
+//!   (own ship too) and its nearest [`MAX_PLANNED_STATICS`] static discs within
+//!   [`TrafficConfig::static_horizon`] of travel. A target with no neighbour near risk, no
+//!   static disc on its route and no encounter remembered keeps its route without a selection
+//!   (see `planner`).
+//! - `non_compliant: wrong_way`: the earlier rule-based avoidance with its side constraint
+//!   mirrored, so that it turns to port when it should give way, and it never acts as the
+//!   stand-on ship. Per neighbour it holds an [`EncounterTracker`] role from its own point of
+//!   view (at most [`MAX_ENGAGED`] at once); for a role that must act it takes the nearest
+//!   velocity, at the route speed, to the route velocity that lies outside (a) the
+//!   neighbour's cone with radius [`TrafficConfig::pass_distance`], truncated at the encounter
+//!   horizon, and (b), while the pair still closes, the side constraint: the quarter-plane of
+//!   relative velocities that close while passing with the neighbour on the port side (the
+//!   wrong one), as an untruncated cone of half-angle 45 degrees about `p` turned 45 degrees
+//!   to starboard. The selection is the geometry crate's exact [`safe_velocity`] over a
+//!   fixed-speed circle; a turn smaller than [`TrafficConfig::min_alteration_deg`] is enlarged
+//!   to it when that is as clear, and once chosen it is held while it stays clear and the
+//!   avoided ship is not yet past its closest approach.
 //! - `anchored`: speed zero, does not move (the anchor holds it against the current).
 //!
 //! Neighbours are own ship and every other target, seen as they truly are (targets have no
@@ -45,6 +40,7 @@
 //! Uses `scenario` (the behaviour schema), `sea` (obstacles, the grid), `colreg`, `vessel` and
 //! the shared files; `world` steps the traffic, nothing here uses `world`.
 
+mod planner;
 mod route;
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, PI};
@@ -59,7 +55,11 @@ use crate::colreg::{Assessment, ColregConfig, Encounter, EncounterTracker, Pose,
 use crate::scenario::{Behaviour, NonCompliance};
 use crate::sea::obstacles::{ObstacleDisc, Obstacles};
 use crate::sea::spatial::HashGrid;
+use crate::shield::ShieldConfig;
 use crate::vessel::{Command, VesselPreset, VesselState};
+pub use planner::planner_config;
+pub use planner::{MAX_PLANNED_CONTACTS, MAX_PLANNED_STATICS};
+use planner::{Planner, PlannerScratch, Situation};
 use route::{Route, crab, los_course, rotate};
 
 /// Most neighbours one target holds an encounter role with at the same time.
@@ -74,22 +74,25 @@ pub struct TrafficConfig {
     /// Range within which targets look for new encounters (m). Default 1000 m, the range
     /// beyond which a risk-free pair counts as clear by the encounter defaults.
     pub awareness_range: f64,
-    /// Rule 17 trigger: a stand-on target acts once the risk persists at `tcpa` at or below
-    /// this (s). Default 60 s: a fifth of the default risk horizon, late enough that the
+    /// Rule 17 point at the latest: a stand-on `colreg` target holds course and speed until
+    /// the give-way ship's `tcpa` has fallen to half its value at onset or to this, whichever
+    /// comes first (s; the planner's `rule17.tcpa`). Default 60 s: late enough that the
     /// give-way ship has clearly not acted, early enough for a small craft to avoid.
     pub stand_on_act_tcpa: f64,
-    /// Passing distance a target keeps when it avoids (m, the cone radius; never less than the
-    /// two collision radii). `None`: 1.2 times the encounter risk distance `d_min`, so that a
-    /// completed manoeuvre also clears the risk gate.
+    /// Passing distance a `wrong_way` target keeps when it avoids (m, the cone radius; never
+    /// less than the two collision radii). `None`: 1.2 times the encounter risk distance
+    /// `d_min`. (A `colreg` target passes at its planner's passing distance.)
     pub pass_distance: Option<f64>,
     /// Default LOS lookahead in ship lengths.
     pub lookahead_lengths: f64,
     /// Waypoint acceptance radius in ship lengths (at least one interval's run).
     pub acceptance_lengths: f64,
-    /// A colreg target avoids static obstacles its route velocity would hit within this (s).
+    /// A colreg target avoids static obstacles its route velocity would hit within this (s);
+    /// discs beyond this much travel are not its contacts.
     pub static_horizon: f64,
     /// Smallest course alteration of an avoiding target, when it is clear of every cone
     /// (degrees). Default 20: the size at which rule monitors count a manoeuvre as apparent.
+    /// (`wrong_way` targets; a `colreg` target alters as its planner's manoeuvre setting says.)
     pub min_alteration_deg: f64,
 }
 
@@ -162,6 +165,8 @@ pub struct Agent {
     n_engaged: usize,
     /// Heading of the avoidance manoeuvre under way.
     avoiding: Option<f64>,
+    /// A `colreg` target's planner (boxed: the other behaviours have none).
+    planner: Option<Box<Planner>>,
 }
 
 impl Agent {
@@ -170,9 +175,20 @@ impl Agent {
         self.kind
     }
 
-    /// The encounters held now.
+    /// The encounters held now by a `wrong_way` target (a `colreg` one's are its planner's,
+    /// [`Agent::encounters`]).
     pub fn engagements(&self) -> &[Engagement] {
         &self.engaged[..self.n_engaged]
+    }
+
+    /// The encounters the target holds now, as (ship index, role from its point of view).
+    pub fn encounters(&self) -> impl Iterator<Item = (usize, Encounter)> + '_ {
+        let planned = self.planner.iter().flat_map(|p| p.encounters());
+        let engaged = self
+            .engagements()
+            .iter()
+            .map(|e| (e.other, e.tracker.role()));
+        planned.chain(engaged)
     }
 
     /// Index of the next waypoint, for route followers.
@@ -216,6 +232,7 @@ pub struct Traffic {
     cones: Vec<VelocityObstacle>,
     candidates: Vec<usize>,
     static_near: Vec<ObstacleDisc>,
+    planner_scratch: PlannerScratch,
 }
 
 /// Everything a decision depends on besides the ships.
@@ -271,6 +288,7 @@ impl Traffic {
                 engaged: [Engagement::default(); MAX_ENGAGED],
                 n_engaged: 0,
                 avoiding: None,
+                planner: None,
             };
             match behaviour {
                 Behaviour::ConstantVelocity => {}
@@ -293,6 +311,13 @@ impl Traffic {
                     agent.cone = (*cone).into();
                     agent.horizon = horizon.unwrap_or(colreg.t_max);
                     agent.route = route(pts, agent.speed, None, false);
+                    let shield = planner_config(
+                        agent.cone,
+                        horizon.unwrap_or(ShieldConfig::default().horizon),
+                        config.stand_on_act_tcpa,
+                        dt,
+                    );
+                    agent.planner = Planner::new(shield, *preset).map(Box::new);
                     avoids_static = true;
                 }
                 Behaviour::NonCompliant { mode } => {
@@ -332,6 +357,11 @@ impl Traffic {
             } else {
                 0
             }),
+            planner_scratch: if avoids_static {
+                PlannerScratch::with_capacity(MAX_PLANNED_CONTACTS, MAX_PLANNED_STATICS)
+            } else {
+                PlannerScratch::default()
+            },
         }
     }
 
@@ -388,6 +418,7 @@ impl Traffic {
             cones,
             candidates,
             static_near,
+            planner_scratch,
         } = self;
         let agent = &mut agents[t];
         let my = ships[me];
@@ -414,6 +445,47 @@ impl Traffic {
             }
             BehaviourKind::Colreg | BehaviourKind::WrongWay => {}
             _ => return reference,
+        }
+        if let Some(planner) = agent.planner.as_deref_mut() {
+            candidates.clear();
+            let range = cx.traffic.awareness_range;
+            grid.for_each_candidate(pos, range, |j| {
+                if j != me && (ships[j].state.position - pos).norm_squared() <= range * range {
+                    candidates.push(j);
+                }
+            });
+            let range_sq = |j: &usize| (ships[*j].state.position - pos).norm_squared();
+            if candidates.len() > MAX_PLANNED_CONTACTS {
+                candidates.select_nth_unstable_by(MAX_PLANNED_CONTACTS, |a, b| {
+                    range_sq(a).total_cmp(&range_sq(b)).then(a.cmp(b))
+                });
+                candidates.truncate(MAX_PLANNED_CONTACTS);
+            }
+            candidates.sort_unstable();
+            let h = cx.traffic.static_horizon;
+            if obstacles.is_empty() {
+                static_near.clear();
+            } else {
+                obstacles.shield_discs_within(pos, agent.speed * h + 2.0 * my.radius, static_near);
+                if static_near.len() > MAX_PLANNED_STATICS {
+                    let gap = |d: &ObstacleDisc| (d.disc.center - pos).norm() - d.disc.radius;
+                    static_near.select_nth_unstable_by(MAX_PLANNED_STATICS, |a, b| {
+                        gap(a).total_cmp(&gap(b))
+                    });
+                    static_near.truncate(MAX_PLANNED_STATICS);
+                }
+            }
+            let situation = Situation {
+                me,
+                ships,
+                candidates,
+                statics: static_near,
+                reference,
+                drift,
+                dt: cx.dt,
+                static_horizon: h,
+            };
+            return planner.decide(&situation, planner_scratch);
         }
 
         // Roles: update the held ones, release the finished, take up new risks.

@@ -233,3 +233,39 @@ fn the_manoeuvre_setting_is_validated() {
     let parsed: ShieldConfig = serde_json::from_str(r#"{"colreg_manoeuvre": {}}"#).unwrap();
     assert_eq!(parsed.colreg_manoeuvre, Some(d));
 }
+
+#[test]
+fn identified_contacts_keep_their_encounters_while_others_come_and_go() {
+    // A ship from starboard (id 7) makes own ship the give-way ship; a far ship (id 3) then
+    // joins the list ahead of it and later 7 leaves it.
+    let (own, vcs) = own_usv();
+    let give_way = contact(240.0, 240.0, -3.0, 0.0, 2.2);
+    let far = contact(-2500.0, 2500.0, 0.0, -3.0, 2.2);
+    let mut shield = Shield::new(manoeuvre_config()).unwrap();
+    let north = v(0.0, 3.0);
+    shield
+        .filter_identified(&[7], north, &own, &vcs, &[give_way], &[], &[])
+        .unwrap();
+    let held: Vec<_> = shield.identified_encounters().collect();
+    assert_eq!(held, vec![(7, Encounter::CrossingGiveWay)]);
+    let both = shield
+        .filter_identified(&[3, 7], north, &own, &vcs, &[far, give_way], &[], &[])
+        .unwrap();
+    let held: Vec<_> = shield.identified_encounters().collect();
+    assert_eq!(held, vec![(7, Encounter::CrossingGiveWay)]);
+    // Still giving way: the heading rule keeps the command (north) out.
+    assert!(both.intervened && both.executed.x > 0.0, "{both:?}");
+    shield
+        .filter_identified(&[3], north, &own, &vcs, &[far], &[], &[])
+        .unwrap();
+    assert_eq!(shield.identified_encounters().count(), 0);
+    assert!(!shield.remembers_encounters());
+
+    // The ids must match the contacts and ascend.
+    for ids in [&[7, 3][..], &[3, 3], &[3]] {
+        let e = shield
+            .filter_identified(ids, north, &own, &vcs, &[far, give_way], &[], &[])
+            .unwrap_err();
+        assert!(e.to_string().contains("ids"), "{e}");
+    }
+}

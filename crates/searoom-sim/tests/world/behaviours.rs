@@ -25,9 +25,9 @@ fn give_way_target_turns_early_to_starboard_and_passes_astern() {
         }
         prev_x = x;
         if step == 1 {
-            let e = w.traffic().agents()[0].engagements();
+            let e = w.traffic().agents()[0].encounters().collect::<Vec<_>>();
             assert_eq!(e.len(), 1);
-            assert_eq!(e[0].tracker.role(), Encounter::CrossingGiveWay);
+            assert_eq!(e[0].1, Encounter::CrossingGiveWay);
             assert_eq!(ev.pairs()[0].encounter, Encounter::CrossingStandOn);
         }
         if step == 10 {
@@ -56,7 +56,14 @@ fn stand_on_target_keeps_course_and_speed_until_rule_17() {
     // ship (the give-way vessel) does not act.
     let sc = scenario(vec![target([300.0, 300.0], WEST, 3.0, colreg())], vec![]);
     let mut w = World::new(&sc, 1).unwrap();
-    let trigger = w.config().traffic.stand_on_act_tcpa;
+    // The Rule 17 point: the give-way ship's tcpa at half its value at onset (the planner's
+    // early fraction), or the configured trigger if that is sooner.
+    let onset_tcpa = w.events().pairs()[0].tcpa;
+    let trigger = w
+        .config()
+        .traffic
+        .stand_on_act_tcpa
+        .min(searoom_sim::ManoeuvreConfig::default().early_fraction * onset_tcpa);
     let (mut lo, mut hi) = (0.0f64, 0.0f64);
     let mut first_action = None;
     for k in 1..=300 {
@@ -65,23 +72,29 @@ fn stand_on_target_keeps_course_and_speed_until_rule_17() {
         assert!(!ev.collided(), "step {k}");
         let t = &w.targets()[0];
         let off = wrap_pi(t.state.heading - WEST);
+        // Standing on: course and speed kept within the Rule 17 hold's tolerances.
+        let tol = searoom_sim::Rule17Config::default();
         if first_action.is_none() && tcpa_before > trigger + 1e-6 {
-            assert!(off.abs() < 1e-9, "step {k}: heading changed before Rule 17");
-            assert!((t.state.speed - 3.0).abs() < 1e-9);
-            let e = w.traffic().agents()[0].engagements();
-            assert_eq!(e[0].tracker.role(), Encounter::CrossingStandOn);
-            assert!(!e[0].acting);
-        } else if first_action.is_none() && off.abs() > 1e-6 {
+            assert!(
+                off.abs() <= deg(tol.heading_tolerance_deg),
+                "step {k}: course changed before Rule 17: {off} at tcpa {tcpa_before} vs {trigger}"
+            );
+            assert!((t.state.speed - 3.0).abs() <= tol.speed_tolerance + 1e-9);
+            let e = w.traffic().agents()[0].encounters().collect::<Vec<_>>();
+            assert_eq!(e[0].1, Encounter::CrossingStandOn);
+        } else if first_action.is_none() && off.abs() > deg(tol.heading_tolerance_deg) {
             first_action = Some((k, tcpa_before));
         }
         (lo, hi) = (lo.min(off), hi.max(off));
     }
     let (_, tcpa) = first_action.expect("the stand-on ship acts");
     assert!(
-        tcpa <= trigger && tcpa > trigger - 2.0,
-        "acted at tcpa {tcpa}"
+        tcpa <= trigger && tcpa > trigger - 3.0,
+        "acted at tcpa {tcpa}, the point at {trigger}"
     );
-    assert!(lo < -deg(20.0), "acts to starboard: {}", lo.to_degrees());
+    // After the point it avoids by as much as the cones ask (the planner's Rule 17(b)), never
+    // to port.
+    assert!(lo < -deg(2.0), "acts to starboard: {}", lo.to_degrees());
     assert!(hi < deg(0.5), "never to port: {}", hi.to_degrees());
 }
 
@@ -120,9 +133,12 @@ fn head_on_compliant_pair_turns_to_starboard_and_passes_port_to_port() {
             a_lo < -deg(10.0) && b_lo < -deg(10.0),
             "{cone:?}: both to starboard"
         );
+        // Coming back to its course, an agile craft's autopilot overshoots by a degree or two.
         assert!(
-            a_hi < deg(0.5) && b_hi < deg(0.5),
-            "{cone:?}: neither to port"
+            a_hi < deg(3.0) && b_hi < deg(3.0),
+            "{cone:?}: neither to port: {} {}",
+            a_hi.to_degrees(),
+            b_hi.to_degrees()
         );
         let sep = abeam.expect("they pass");
         assert!(

@@ -72,8 +72,8 @@ fn overtaking_target_keeps_out_of_the_way() {
         step += 1;
         assert!(!w.events().collided());
         if step == 1 {
-            let e = w.traffic().agents()[0].engagements();
-            assert_eq!(e[0].tracker.role(), Encounter::Overtaking);
+            let e = w.traffic().agents()[0].encounters().collect::<Vec<_>>();
+            assert_eq!(e[0].1, Encounter::Overtaking);
             assert_eq!(w.events().pairs()[0].encounter, Encounter::Overtaken);
         }
         min_range = min_range.min(w.events().pairs()[0].range);
@@ -207,5 +207,82 @@ fn own_vcs_is_that_of_the_present_state_after_every_step() {
         world.step(command);
         plain.step(command);
         assert_eq!(world.own().state, plain.own().state, "step {k}");
+    }
+}
+
+/// Audits every COLREG target's encounters, each target as own ship, in `episodes` episodes
+/// of `family` with own ship holding its course and speed: (encounters, compliant, failed
+/// checks).
+fn audit_traffic(family: &str, seeds: std::ops::Range<u64>) -> (usize, usize, Vec<String>) {
+    use searoom_sim::colreg::audit::{AuditConfig, Track, audit};
+    use searoom_sim::scenario::families::{FamilyParams, TargetBehaviour, generate_by_name};
+    let params = FamilyParams {
+        behaviour: TargetBehaviour::Colreg,
+        ..FamilyParams::default()
+    };
+    let (mut total, mut compliant, mut failed) = (0, 0, Vec::new());
+    for seed in seeds {
+        let sc = generate_by_name(family, seed, &params).unwrap();
+        let mut w = World::new(&sc, seed).unwrap();
+        let n = w.targets().len() + 1;
+        let (mut t, mut rec) = (Vec::new(), vec![[vec![], vec![], vec![], vec![]]; n]);
+        let steps = (sc.time_limit / sc.dt) as usize;
+        for k in 0..=steps {
+            t.push(k as f64 * sc.dt);
+            let ships = std::iter::once(w.own()).chain(w.targets().iter());
+            for (r, s) in rec.iter_mut().zip(ships) {
+                r[0].push(s.state.position.x);
+                r[1].push(s.state.position.y);
+                r[2].push(s.state.heading);
+                r[3].push(s.state.speed);
+            }
+            if k < steps {
+                w.step(Command::hold(&w.own().state));
+            }
+        }
+        let hulls: Vec<_> = std::iter::once(w.own())
+            .chain(w.targets().iter())
+            .map(|s| (s.preset.length, s.radius))
+            .collect();
+        let track = |i: usize| Track {
+            length: hulls[i].0,
+            radius: hulls[i].1,
+            x: &rec[i][0],
+            y: &rec[i][1],
+            heading: &rec[i][2],
+            speed: &rec[i][3],
+        };
+        for me in 1..n {
+            let others: Vec<_> = (0..n).filter(|&j| j != me).map(track).collect();
+            for v in audit(&t, &track(me), &others, &AuditConfig::default()).unwrap() {
+                total += 1;
+                compliant += usize::from(v.compliant);
+                for c in v.checks.iter().filter(|c| !c.passed) {
+                    failed.push(format!("{family} seed {seed} target {me}: {}", c.reason));
+                }
+            }
+        }
+    }
+    (total, compliant, failed)
+}
+
+#[test]
+fn colreg_traffic_passes_the_encounter_audit_in_the_single_encounter_families() {
+    // The target meets own ship, which holds its course and speed: the target gives way,
+    // stands on or keeps out of the way as its role says, as the audit judges it.
+    for family in [
+        "head_on",
+        "crossing_give_way",
+        "crossing_stand_on",
+        "overtaking",
+        "overtaken",
+    ] {
+        let (total, compliant, failed) = audit_traffic(family, 0..12);
+        assert!(total >= 12, "{family}: {total} encounters");
+        // At least 90 % (the planner's overtaking alteration is sometimes short of 20 deg).
+        assert!(
+            10 * compliant >= 9 * total,
+            "{compliant}/{total}: {failed:#?}"
+        );
     }
 }
