@@ -274,3 +274,41 @@ def test_the_colreg_deployment_shield_is_hivo_with_the_manoeuvre_setting():
     assert shield_kwargs("hivo") == {"shield": "hivo"}
     with pytest.raises(InvalidArgumentError, match="shield 'colregs'"):
         load_policy("goal", "colregs")
+
+
+def test_any_ship_can_be_judged_by_its_id():
+    # Own ship (id 0) holds north; the target (id 1) comes from own ship's port side heading
+    # east, so it is the give-way ship: judged as ship 1 it gives way (or not) to own ship.
+    own = sail((0.0, 0.0), 0.0, 3.0)
+    gives_way = sail((-300.0, 300.0), 90.0, 3.0, [(10, 60)])
+    holds_on = sail((-300.0, 300.0), 90.0, 3.0)
+    (as_own,) = colregs.audit_log(make_log(own, gives_way))
+    assert as_own["type"] == "crossing_stand_on" and as_own["ship_id"] == 1
+    (v,) = colregs.audit_log(make_log(own, gives_way), ship_id=1)
+    assert v["type"] == "crossing_give_way" and v["ship_id"] == 0 and v["compliant"], v
+    bad = colregs.audit_log(make_log(own, holds_on), ship_id=1)[0]
+    assert bad["type"] == "crossing_give_way" and not bad["compliant"]
+    assert {"early", "substantial"} <= set(failed(bad)), failed(bad)
+    # The same through the arrays (by index) and a live recorder's state ids.
+    log = make_log(own, gives_way)
+    rows = {k: np.array([s[k] for s in log["ships"]]) for k in ("x", "y", "heading", "speed")}
+    args = (np.arange(N, dtype=float), rows["x"], rows["y"], rows["heading"], rows["speed"])
+    (w,) = colregs.audit_tracks(*args, [4.0, 4.0], [2.2, 2.2], ship=1)
+    assert w["type"] == "crossing_give_way" and w["ship_id"] == 0
+    for bad_ship, match in ((2, "out of range"), (-1, "out of range"), (1.0, "int index")):
+        with pytest.raises(InvalidArgumentError, match=f"ship: .*{match}"):
+            colregs.audit_tracks(*args, [4.0, 4.0], [2.2, 2.2], ship=bad_ship)
+    with pytest.raises(InvalidArgumentError, match=r"ship_id: no ship 7 .*ids: 0, 1"):
+        colregs.audit_log(log, ship_id=7)
+
+
+def test_cli_judges_the_ship_it_is_given(tmp_path):
+    path = tmp_path / "ep.json"
+    write_episode_log(make_log(sail((0.0, 0.0), 0.0, 3.0), sail((-300.0, 300.0), 90.0, 3.0)), path)
+    run = [sys.executable, "-m", "searoom", "colregs", str(path)]
+    own = subprocess.run(run, capture_output=True, text=True, check=True).stdout
+    assert "crossing_stand_on" in own
+    ship = subprocess.run([*run, "--ship", "1"], capture_output=True, text=True, check=True)
+    assert "crossing_give_way" in ship.stdout and "0/1" in ship.stdout, ship.stdout
+    bad = subprocess.run([*run, "--ship", "9"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "ship_id: no ship 9" in bad.stderr, bad.stderr

@@ -237,6 +237,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     c.add_argument("logs", metavar="LOG.json|DIR", help="an episode log or a folder of them")
     c.add_argument(
+        "--ship",
+        type=int,
+        default=None,
+        metavar="ID",
+        help="judge the ship with this id (a target's) against every other ship, own ship "
+        "among them (default: own ship)",
+    )
+    c.add_argument(
         "--json", metavar="FILE", help="also write the verdicts as JSON (must not exist)"
     )
     return p
@@ -387,7 +395,7 @@ def colregs(args: argparse.Namespace) -> int:
 
     if args.json is not None and Path(args.json).exists():
         raise InvalidArgumentError(f"--json {args.json}: exists; searoom does not overwrite it")
-    per_file = cr.audit_path(args.logs)
+    per_file = cr.audit_path(args.logs, ship_id=args.ship)
     for path, verdicts in per_file.items():
         print(f"== {path}")
         print(cr.format_verdicts(verdicts))

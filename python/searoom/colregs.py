@@ -23,6 +23,9 @@ Entry points: `audit_log` (an episode log, ``searoom.episode/1``), `audit_path` 
 or a folder of them), `TrackRecorder` (a live episode, from ``env.state()`` dicts), and
 `summarize` (shares of compliant encounters per type with Wilson intervals, and the most
 common failures). The command line: ``searoom colregs LOG.json|DIR``.
+
+Any ship can be the judged one: ``ship_id=`` (``--ship ID`` on the command line) judges that
+ship's conduct against every other ship, own ship among them, e.g. a COLREG-reactive target's.
 """
 
 from __future__ import annotations
@@ -105,11 +108,13 @@ def audit_tracks(
     *,
     ship_ids: Sequence[int] | None = None,
     config: Mapping[str, Any] | None = None,
+    ship: int = 0,
 ) -> list[dict[str, Any]]:
-    """Verdicts of ship 0's encounters from arrays: `t` (T,), `x`, `y`, `heading` (rad,
-    counter-clockwise from east), `speed` (m/s through the water) of shape (ships, T), NaN
-    where a ship is absent; `lengths` and `radii` (ships,). `ship_ids` name the ships in the
-    verdicts (default: their indices)."""
+    """Verdicts of the encounters of ship `ship` (an index, default 0: own ship) with every
+    other ship, from arrays: `t` (T,), `x`, `y`, `heading` (rad, counter-clockwise from east),
+    `speed` (m/s through the water) of shape (ships, T), NaN where a ship is absent; `lengths`
+    and `radii` (ships,). `ship_ids` name the ships in the verdicts (default: their
+    indices)."""
 
     def arr(a: Any, ndim: int, name: str) -> np.ndarray:
         try:
@@ -123,8 +128,22 @@ def audit_tracks(
     t = arr(t, 1, "t")
     arrays = [arr(a, 2, n) for a, n in ((x, "x"), (y, "y"), (heading, "heading"), (speed, "speed"))]
     lengths, radii = arr(lengths, 1, "lengths"), arr(radii, 1, "radii")
-    verdicts = _native.audit_encounters(t, *arrays, lengths, radii, _audit_config(config))
     ids = list(range(len(lengths))) if ship_ids is None else [int(i) for i in ship_ids]
+    if isinstance(ship, bool) or not isinstance(ship, (int, np.integer)):
+        raise InvalidArgumentError(f"ship: must be an int index, got {type(ship).__name__}")
+    if not 0 <= ship < len(lengths):
+        raise InvalidArgumentError(f"ship: index {ship} out of range for {len(lengths)} ships")
+    if len(ids) != len(lengths):
+        raise InvalidArgumentError(f"ship_ids: {len(ids)} ids for {len(lengths)} ships")
+    if ship:
+        # The judged ship first, the others in their order.
+        order = [ship, *(i for i in range(len(lengths)) if i != ship)]
+        if any(a.shape[0] != len(lengths) for a in arrays):
+            raise InvalidArgumentError("x, y, heading, speed: one row per ship of lengths")
+        arrays = [np.ascontiguousarray(a[order]) for a in arrays]
+        lengths, radii = lengths[order], radii[order]
+        ids = [ids[i] for i in order]
+    verdicts = _native.audit_encounters(t, *arrays, lengths, radii, _audit_config(config))
     for v in verdicts:
         v["ship_id"] = ids[v.pop("target") + 1]
     return [{"ship_id": v.pop("ship_id"), **v} for v in verdicts]
@@ -135,13 +154,30 @@ def _collision_radius(length: float, beam: float) -> float:
     return 0.5 * math.hypot(length, beam)
 
 
+def _ship_index(ids: Sequence[int], ship_id: int | None) -> int:
+    if ship_id is None:
+        return 0
+    if isinstance(ship_id, bool) or not isinstance(ship_id, (int, np.integer)):
+        raise InvalidArgumentError(f"ship_id: must be an int, got {type(ship_id).__name__}")
+    if ship_id not in ids:
+        raise InvalidArgumentError(
+            f"ship_id: no ship {ship_id} in the record (ids: {', '.join(map(str, ids))})"
+        )
+    return list(ids).index(ship_id)
+
+
 def audit_log(
-    log: Mapping[str, Any], config: Mapping[str, Any] | None = None
+    log: Mapping[str, Any],
+    config: Mapping[str, Any] | None = None,
+    ship_id: int | None = None,
 ) -> list[dict[str, Any]]:
     """Verdicts of own ship's encounters in an episode log (validated first: a malformed log
-    raises `searoom.episode_log.SchemaError` naming the field)."""
+    raises `searoom.episode_log.SchemaError` naming the field), or of ship `ship_id`'s (an id
+    of the log's ships) with every other ship."""
     validate_episode_log(log)
     ships = log["ships"]
+    ids = [s["id"] for s in ships]
+    ship = _ship_index(ids, ship_id)
 
     def rows(key: str) -> np.ndarray:
         return np.array(
@@ -157,8 +193,9 @@ def audit_log(
         rows("speed"),
         [s["length"] for s in ships],
         [_collision_radius(s["length"], s["beam"]) for s in ships],
-        ship_ids=[s["id"] for s in ships],
+        ship_ids=ids,
         config=config,
+        ship=ship,
     )
 
 
@@ -178,11 +215,13 @@ def _log_files(path: Path) -> list[Path]:
 
 
 def audit_path(
-    path: str | os.PathLike[str], config: Mapping[str, Any] | None = None
+    path: str | os.PathLike[str],
+    config: Mapping[str, Any] | None = None,
+    ship_id: int | None = None,
 ) -> dict[str, list[dict[str, Any]]]:
     """Verdicts per log file: `path` is one episode log or a folder of them (``*.json``
-    except ``summary*.json``)."""
-    return {str(p): audit_log(read_episode_log(p), config) for p in _log_files(Path(path))}
+    except ``summary*.json``); `ship_id` as for `audit_log`."""
+    return {str(p): audit_log(read_episode_log(p), config, ship_id) for p in _log_files(Path(path))}
 
 
 class TrackRecorder:
@@ -212,10 +251,12 @@ class TrackRecorder:
         for k, rows in self._rows.items():
             rows.append(np.array(state[k], dtype=np.float64))
 
-    def verdicts(self) -> list[dict[str, Any]]:
+    def verdicts(self, ship_id: int | None = None) -> list[dict[str, Any]]:
+        """Own ship's verdicts, or ship `ship_id`'s (an id of the state's ships)."""
         if self._first is None:
             raise InvalidArgumentError("TrackRecorder.verdicts: nothing recorded")
         first = self._first
+        ids = [int(i) for i in first["ids"]]
         lengths = np.asarray(first["lengths"], dtype=np.float64)
         stacked = {k: np.stack(v, axis=1) for k, v in self._rows.items()}  # (ships, T)
         return audit_tracks(
@@ -226,8 +267,9 @@ class TrackRecorder:
             stacked["speeds"],
             lengths,
             np.asarray(first["collision_radii"], dtype=np.float64),
-            ship_ids=[int(i) for i in first["ids"]],
+            ship_ids=ids,
             config=self._config,
+            ship=_ship_index(ids, ship_id),
         )
 
 
