@@ -1,0 +1,185 @@
+"""Train RLlib PPO on a searoom environment, each env runner stepping searoom's native batch.
+
+    python training/train_rllib.py --env searoom/MultiShip-v0 --iterations 100 --seed 0 \\
+        --out runs/rllib-ppo
+
+Needs the ``rllib`` extra (``pip install 'searoom[rllib]'``). Settings come from
+``training/rllib/ppo.yml``: a mapping from env id (else ``default``) to ``iterations``,
+``checkpoint_frequency``, ``env_config`` (the environment's arguments) and sections of RLlib's
+``AlgorithmConfig`` (``env_runners``, ``training``, ``rl_module``, ...; each a mapping of that
+method's keyword arguments). ``--set SECTION.KEY=VALUE`` overrides one entry (YAML syntax).
+
+The run goes through Ray Tune (one trial), so the run folder ``--out`` (new or empty; it is
+never overwritten) receives ``config.yml`` (everything resolved), and under ``ppo/`` Tune's
+trial folder: ``result.json``, ``progress.csv``, TensorBoard event files
+(``tensorboard --logdir OUT``) and ``checkpoint_*`` folders (``Algorithm.from_checkpoint``);
+``summary.json`` names the last checkpoint and the final metrics.
+
+Ray: a local instance on this machine's CPUs (``--num-cpus``), or the cluster at
+``--address`` / ``RAY_ADDRESS`` (started with ``ray start --head``); every node needs searoom
+installed. The environment is named ``"searoom:<id>"`` so that remote env runners import
+searoom before they build it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+import searoom
+from searoom.exceptions import InvalidArgumentError
+from searoom.outputs import OutputFolder
+from searoom.rllib import CONFIG_SECTIONS, env_name, init_ray, ppo_config
+
+HERE = Path(__file__).resolve().parent
+RUN_FILES = ("config.yml", "summary.json", "ppo")
+RUN_KEYS = ("iterations", "checkpoint_frequency", "env_config", *CONFIG_SECTIONS)
+
+
+def load_settings(env_id: str, path: Path | None) -> dict[str, Any]:
+    """The entry for `env_id` (else `default`) of the YAML file, checked for unknown keys."""
+    path = path or HERE / "rllib" / "ppo.yml"
+    table = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(table, dict):
+        raise InvalidArgumentError(f"{path}: expected a mapping from env id to settings")
+    entry = table.get(env_id, table.get("default"))
+    if entry is None:
+        raise InvalidArgumentError(f"{path}: no entry for {env_id!r} and no 'default' entry")
+    if not isinstance(entry, dict):
+        raise InvalidArgumentError(f"{path}: the entry for {env_id!r} is not a mapping")
+    unknown = sorted(set(entry) - set(RUN_KEYS))
+    if unknown:
+        raise InvalidArgumentError(f"{path}: unknown keys {unknown}; valid: {list(RUN_KEYS)}")
+    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in entry.items()}
+
+
+def apply_override(settings: dict[str, Any], item: str) -> None:
+    """``SECTION.KEY=VALUE`` (or ``iterations=N``), the value in YAML syntax."""
+    key, sep, text = item.partition("=")
+    if not sep or not key:
+        raise InvalidArgumentError(f"--set {item!r}: expected SECTION.KEY=VALUE")
+    value = yaml.safe_load(text)
+    section, dot, name = key.partition(".")
+    if section not in RUN_KEYS:
+        raise InvalidArgumentError(f"--set {item!r}: {section!r} is not one of {list(RUN_KEYS)}")
+    if section in ("iterations", "checkpoint_frequency"):
+        if dot:
+            raise InvalidArgumentError(f"--set {item!r}: {section} takes no .KEY")
+        settings[section] = value
+    elif not dot or not name:
+        raise InvalidArgumentError(f"--set {item!r}: expected {section}.KEY=VALUE")
+    else:
+        settings.setdefault(section, {})[name] = value
+
+
+def positive_int(settings: dict[str, Any], key: str) -> int:
+    value = settings.get(key)
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise InvalidArgumentError(f"{key}={value!r}: must be an int of at least 1")
+    return value
+
+
+def finite(x: Any) -> float | None:
+    """A metric for JSON: None when missing or NaN (no episode finished yet)."""
+    return None if x is None or x != x else float(x)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--env", default="searoom/MultiShip-v0", help="any registered searoom id")
+    p.add_argument("--config", type=Path, default=None, help="YAML file (training/rllib/ppo.yml)")
+    p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    p.add_argument("--iterations", type=int, default=None, help="training iterations")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True, help="run folder, new or empty")
+    p.add_argument("--address", default=None, help="Ray cluster address (default $RAY_ADDRESS)")
+    p.add_argument("--num-cpus", type=int, default=None, help="CPUs of a local Ray instance")
+    args = p.parse_args(argv)
+
+    if args.env not in searoom.ENV_IDS:
+        p.error(f"--env {args.env!r}: expected one of {sorted(searoom.ENV_IDS)}")
+    if args.seed < 0:
+        p.error(f"--seed {args.seed}: must be non-negative")
+    settings = load_settings(args.env, args.config)
+    for item in args.set:
+        apply_override(settings, item)
+    if args.iterations is not None:
+        settings["iterations"] = args.iterations
+    iterations = positive_int(settings, "iterations")
+    settings.setdefault("checkpoint_frequency", iterations)
+    every = positive_int(settings, "checkpoint_frequency")
+    sections = {k: settings[k] for k in CONFIG_SECTIONS if k in settings}
+    # Built (and so checked) before Ray starts or the folder is made.
+    config = ppo_config(
+        args.env, seed=args.seed, env_config=settings.get("env_config"), sections=sections
+    )
+    folder = OutputFolder(args.out, command="training/train_rllib.py")
+    folder.refuse_existing(RUN_FILES)
+
+    import ray
+    from ray import tune
+
+    init_ray(args.address, args.num_cpus)
+    try:
+        need = config.num_cpus_for_main_process + (
+            config.num_env_runners * config.num_cpus_per_env_runner
+        )
+        have = ray.cluster_resources().get("CPU", 0)
+        if need > have:
+            # The trial would wait for CPUs forever.
+            raise InvalidArgumentError(
+                f"the run needs {need:g} CPUs (1 + num_env_runners={config.num_env_runners}) "
+                f"and Ray has {have:g}; lower env_runners.num_env_runners"
+            )
+        resolved = {
+            "env": env_name(args.env),
+            "seed": args.seed,
+            **settings,
+            "versions": {"searoom": searoom.__version__, "ray": ray.__version__},
+        }
+        folder.write_text("config.yml", yaml.safe_dump(resolved, sort_keys=False))
+        folder.folder("ppo")
+        tuner = tune.Tuner(
+            config.algo_class,
+            param_space=config,
+            run_config=tune.RunConfig(
+                name="ppo",
+                storage_path=str(folder.path.resolve()),
+                stop={"training_iteration": iterations},
+                checkpoint_config=tune.CheckpointConfig(
+                    checkpoint_frequency=every, checkpoint_at_end=True
+                ),
+                verbose=1,
+            ),
+        )
+        result = tuner.fit()[0]
+        folder.adopt("ppo")
+        if result.error is not None:
+            raise RuntimeError(f"training failed: {result.error}")
+        runners = result.metrics.get("env_runners", {})
+        summary = {
+            "iterations": result.metrics.get("training_iteration"),
+            "checkpoint": result.checkpoint.path if result.checkpoint else None,
+            "trial_dir": result.path,
+            "env_steps_sampled": finite(runners.get("num_env_steps_sampled_lifetime")),
+            "episode_return_mean": finite(runners.get("episode_return_mean")),
+            "episode_len_mean": finite(runners.get("episode_len_mean")),
+        }
+    finally:
+        ray.shutdown()
+    folder.write_text("summary.json", json.dumps(summary, indent=1) + "\n")
+    print(f"trained {summary['iterations']} iterations -> {summary['checkpoint']}")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except (InvalidArgumentError, OSError) as e:
+        print(f"train_rllib.py: error: {e}", file=sys.stderr)
+        sys.exit(2)
