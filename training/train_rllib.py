@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -34,7 +35,7 @@ import yaml
 import searoom
 from searoom.exceptions import InvalidArgumentError
 from searoom.outputs import OutputFolder
-from searoom.rllib import CONFIG_SECTIONS, env_name, init_ray, ppo_config
+from searoom.rllib import CONFIG_SECTIONS, env_name, init_ray, local_cpus, ppo_config
 
 HERE = Path(__file__).resolve().parent
 RUN_FILES = ("config.yml", "summary.json", "ppo")
@@ -89,6 +90,15 @@ def finite(x: Any) -> float | None:
     return None if x is None or x != x else float(x)
 
 
+def check_cpus(need: float, have: float, config: Any) -> None:
+    """A trial that needs more CPUs than Ray has would wait for them forever."""
+    if need > have:
+        raise InvalidArgumentError(
+            f"the run needs {need:g} CPUs (1 + num_env_runners={config.num_env_runners}) "
+            f"and Ray has {have:g}; lower env_runners.num_env_runners"
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--env", default="searoom/MultiShip-v0", help="any registered searoom id")
@@ -124,18 +134,16 @@ def main(argv: list[str] | None = None) -> int:
     import ray
     from ray import tune
 
+    need = config.num_cpus_for_main_process + config.num_env_runners * (
+        config.num_cpus_per_env_runner
+    )
+    cluster = args.address or os.environ.get("RAY_ADDRESS")
+    if not cluster:
+        check_cpus(need, args.num_cpus or local_cpus(), config)  # before Ray starts
     init_ray(args.address, args.num_cpus)
     try:
-        need = config.num_cpus_for_main_process + (
-            config.num_env_runners * config.num_cpus_per_env_runner
-        )
-        have = ray.cluster_resources().get("CPU", 0)
-        if need > have:
-            # The trial would wait for CPUs forever.
-            raise InvalidArgumentError(
-                f"the run needs {need:g} CPUs (1 + num_env_runners={config.num_env_runners}) "
-                f"and Ray has {have:g}; lower env_runners.num_env_runners"
-            )
+        if cluster:
+            check_cpus(need, ray.cluster_resources().get("CPU", 0), config)
         resolved = {
             "env": env_name(args.env),
             "seed": args.seed,
