@@ -124,22 +124,23 @@ def main(argv: list[str] | None = None) -> int:
     settings.setdefault("checkpoint_frequency", iterations)
     every = positive_int(settings, "checkpoint_frequency")
     sections = {k: settings[k] for k in CONFIG_SECTIONS if k in settings}
+    OutputFolder.check(args.out)  # a used folder is refused before RLlib is even imported
     # Built (and so checked) before Ray starts or the folder is made.
     config = ppo_config(
         args.env, seed=args.seed, env_config=settings.get("env_config"), sections=sections
     )
-    folder = OutputFolder(args.out, command="training/train_rllib.py")
-    folder.refuse_existing(RUN_FILES)
-
-    import ray
-    from ray import tune
-
     need = config.num_cpus_for_main_process + config.num_env_runners * (
         config.num_cpus_per_env_runner
     )
     cluster = args.address or os.environ.get("RAY_ADDRESS")
     if not cluster:
         check_cpus(need, args.num_cpus or local_cpus(), config)  # before Ray starts
+    folder = OutputFolder(args.out, command="training/train_rllib.py")
+    folder.refuse_existing(RUN_FILES)
+
+    import ray
+    from ray import tune
+
     init_ray(args.address, args.num_cpus)
     try:
         if cluster:

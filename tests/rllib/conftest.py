@@ -1,8 +1,8 @@
 """One Ray instance for the tests of this folder that need Ray processes, limited to two CPUs
 (this machine's) and without the dashboard; scripts run as subprocesses join it through
-RAY_ADDRESS, as they would join a cluster. Ray is imported only when a test asks for it, so
-without the rllib extra these tests are skipped (each module's importorskip) and nothing
-here fails."""
+RAY_ADDRESS, as they would join a cluster (so Ray starts once). Ray is imported only when a
+test asks for it: without the rllib extra these tests are skipped (each module's
+importorskip) and nothing here fails."""
 
 import pytest
 
@@ -10,8 +10,12 @@ import pytest
 @pytest.fixture(scope="session")
 def ray_address():
     ray = pytest.importorskip("ray")
-    ctx = ray.init(address="local", num_cpus=2, include_dashboard=False)
+    from searoom.rllib import init_ray
+
+    # The scripts' own way to start a local instance.
+    info = init_ray(None, num_cpus=2)
     try:
-        yield ctx.address_info["gcs_address"]
+        assert ray.cluster_resources()["CPU"] == 2
+        yield info["gcs_address"]
     finally:
         ray.shutdown()

@@ -1,8 +1,10 @@
-"""Smoke tests of training/train_rllib.py (two PPO iterations, joining the tests' Ray instance
-through RAY_ADDRESS as on a cluster), training/tune_shield.py (a two-trial sweep on a Ray
-instance of its own) and benchmarks/bench_rllib.py, and their refusals of bad input, which
-come before Ray starts."""
+"""Smoke tests of training/train_rllib.py (two PPO iterations) and training/tune_shield.py (a
+two-trial sweep), each a subprocess joining the tests' Ray instance through RAY_ADDRESS as it
+would join a cluster, and of benchmarks/bench_rllib.py; their refusals of bad input, which
+come before Ray starts (run in this process where they need RLlib, which takes long to
+import)."""
 
+import importlib.util
 import json
 import os
 import subprocess
@@ -13,6 +15,8 @@ import pytest
 import yaml
 
 pytest.importorskip("ray.rllib")
+
+from searoom.exceptions import InvalidArgumentError
 
 ROOT = Path(__file__).resolve().parents[2]
 TRAIN = ROOT / "training" / "train_rllib.py"
@@ -34,6 +38,14 @@ TINY = [
 ]
 
 
+def script_module(path):
+    """A script of training/ or benchmarks/ imported as a module (its main() callable)."""
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def run(script, *args, env=None, timeout=600):
     base = {k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"}
     return subprocess.run(
@@ -48,9 +60,10 @@ def run(script, *args, env=None, timeout=600):
 
 def test_train_rllib_trains_checkpoints_and_logs(tmp_path, ray_address):
     out = tmp_path / "run"
+    # Sampling in the trial itself (remote env runners: test_rllib_env), to save a process.
     done = run(
         TRAIN, "--iterations", 2, "--seed", 3, "--out", out, *TINY,
-        env={"RAY_ADDRESS": ray_address},
+        "--set", "env_runners.num_env_runners=0", env={"RAY_ADDRESS": ray_address},
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-4000:]
     config = yaml.safe_load((out / "config.yml").read_text())
@@ -85,12 +98,18 @@ def test_train_rllib_trains_checkpoints_and_logs(tmp_path, ray_address):
         (["--set", "env_runners.num_env_runners=5"], "needs 6 CPUs"),
     ],
 )
-def test_train_rllib_refuses_bad_input(tmp_path, args, message):
+def test_train_rllib_refuses_bad_input(tmp_path, args, message, monkeypatch, capsys):
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    train_rllib = script_module(TRAIN)
     out = tmp_path / "run"
-    done = run(TRAIN, "--out", out, "--num-cpus", 2, *args, timeout=300)
-    assert done.returncode == 2, (done.returncode, done.stderr[-2000:])
-    assert message in done.stderr, done.stderr[-2000:]
-    assert not (out / "config.yml").exists()
+    with pytest.raises((InvalidArgumentError, SystemExit)) as e:
+        train_rllib.main(["--out", str(out), "--num-cpus", "2", *args])
+    if e.type is SystemExit:  # argparse's errors, printed
+        assert e.value.code == 2
+        assert message in capsys.readouterr().err
+    else:
+        assert message in str(e.value)
+    assert not out.exists()
 
 
 def test_train_rllib_keeps_a_users_folder(tmp_path):
@@ -117,11 +136,11 @@ SWEEP = {
 }
 
 
-def test_tune_shield_runs_a_two_trial_sweep(tmp_path):
+def test_tune_shield_runs_a_two_trial_sweep(tmp_path, ray_address):
     cfg = tmp_path / "sweep.yml"
     cfg.write_text(yaml.safe_dump(SWEEP))
     out = tmp_path / "sweep"
-    done = run(TUNE, "--config", cfg, "--out", out, "--num-cpus", 2)
+    done = run(TUNE, "--config", cfg, "--out", out, env={"RAY_ADDRESS": ray_address})
     assert done.returncode == 0, done.stderr[-4000:]
     lines = (out / "results.csv").read_text().splitlines()
     assert lines[0].startswith("inflation,shield_horizon,colreg,score,goal,collision,compliance")
@@ -134,11 +153,7 @@ def test_tune_shield_runs_a_two_trial_sweep(tmp_path):
     assert len(list((out / "tune").glob("trial_*/result.json"))) == 2
 
     # A trial's figures are searoom.evaluation's for that shield, run here directly.
-    sys.path.insert(0, str(TUNE.parent))
-    try:
-        import tune_shield
-    finally:
-        sys.path.remove(str(TUNE.parent))
+    tune_shield = script_module(TUNE)
     for r in rows:
         config = {**SWEEP, **{k: SWEEP["space"][k][0] for k in SWEEP["space"]}}
         config["colreg"] = r["colreg"]
@@ -173,8 +188,9 @@ def test_tune_shield_refuses_bad_input(tmp_path, change, message):
     assert not out.exists()
 
 
-def test_bench_rllib_runs():
-    done = run(BENCH, "--num-envs", 2, "--steps", 16, "--repeats", 2, timeout=300)
-    assert done.returncode == 0, done.stderr[-4000:]
-    assert "| vector_entry_point |" in done.stdout and "| sync |" in done.stdout, done.stdout
-    assert "vector_entry_point / sync:" in done.stdout
+def test_bench_rllib_runs(capsys):
+    bench = script_module(BENCH)
+    assert bench.main(["--num-envs", "2", "--steps", "16", "--repeats", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "| vector_entry_point |" in out and "| sync |" in out, out
+    assert "vector_entry_point / sync:" in out
