@@ -8,8 +8,9 @@ environments in Gymnasium's ``SyncVectorEnv`` (``"sync"``), in one run; prints a
 Needs the ``rllib`` extra. Both env runners are RLlib's ``SingleAgentEnvRunner`` (the class a
 remote env runner runs) built in this process from the same ``searoom.rllib.ppo_config``, so
 no Ray processes start: each ``sample(num_timesteps=STEPS)`` runs the RLModule's exploration
-forward pass (an untrained PPO MLP, one torch thread, as an env runner with one CPU has), the
-connectors, the environment's step and the episode bookkeeping. ``--random-actions`` samples
+forward pass (an untrained PPO module, RLlib's default 256-256 MLP, one torch thread, as an
+env runner with one CPU has), the connectors, the environment's step and the episode
+bookkeeping. ``--random-actions`` samples
 the action space instead of running the module, which leaves more of the time to the
 environment. The two modes alternate within each repeat, so a change of the machine's speed
 moves both; the table gives the median over the repeats, the range, and the ratio of medians.
