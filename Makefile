@@ -11,7 +11,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 # One interpreter for every cargo invocation, so pyo3 is not rebuilt between them.
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test build deps rust-check py-check wheel-check bench bench-env bench-render bench-vector fmt clean
+.PHONY: all demo test build deps rust-check py-check wheel-check rllib-install rllib-check bench bench-env bench-render bench-vector bench-rllib fmt clean
 
 all: test
 
@@ -71,7 +71,30 @@ assert not hooks, f"test hooks in the published wheel: {hooks}"
 endef
 export WHEEL_CHECK
 
-test: rust-check py-check wheel-check
+# Ray RLlib and Tune (the rllib extra) in a venv of their own, .venv-rllib: ray[rllib] pins
+# gymnasium exactly (1.2.2 in Ray 2.61), older than the one .venv has. searoom goes in as the
+# wheel wheel-check builds (cargo reuses that build), and tests/rllib runs there with the
+# gymnasium-facing tests of the environment under that gymnasium.
+RLLIB_VENV := .venv-rllib
+RLLIB_PY := $(RLLIB_VENV)/bin/python
+RLLIB_STAMP := $(RLLIB_VENV)/.searoom-deps
+
+$(RLLIB_STAMP): pyproject.toml | $(PY)
+	$(UV) venv --quiet --allow-existing --python $(PY) $(RLLIB_VENV)
+	$(UV) pip install --quiet --python $(RLLIB_PY) -r pyproject.toml --extra rllib --extra test
+	touch $@
+
+rllib-install: deps $(RLLIB_STAMP)
+	@tmp=$$(mktemp -d "$${TMPDIR:-/tmp}/searoom-rllib.XXXXXX") && trap 'rm -rf "$$tmp"' EXIT && \
+	$(VENV)/bin/maturin build --release --quiet --out "$$tmp/dist" && \
+	$(UV) pip install --quiet --python $(RLLIB_PY) --no-deps --reinstall-package searoom \
+		"$$tmp"/dist/*.whl
+
+rllib-check: rllib-install
+	VIRTUAL_ENV=$(abspath $(RLLIB_VENV)) $(RLLIB_PY) -m pytest -q -p no:cacheprovider \
+		tests/rllib tests/test_env.py tests/test_contract.py
+
+test: rust-check py-check wheel-check rllib-check
 
 bench: build
 	cargo bench -p searoom-geometry
@@ -81,6 +104,9 @@ bench-env: build
 
 bench-vector: build
 	$(PY) benchmarks/bench_vector.py --seconds 1
+
+bench-rllib: rllib-install
+	$(RLLIB_PY) benchmarks/bench_rllib.py --num-envs 16 --steps 8192 --repeats 5
 
 bench-render: build
 	taskset -c 1 $(PY) benchmarks/bench_render.py --frames 2000
@@ -92,4 +118,4 @@ fmt: deps
 
 clean:
 	cargo clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(RLLIB_VENV)
