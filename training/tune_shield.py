@@ -226,7 +226,8 @@ def main(argv: list[str] | None = None) -> int:
         tuner = tune.Tuner(
             tune.with_resources(trial, {"cpu": 1}),
             param_space={**fixed, "weights": settings["weights"], **space},
-            tune_config=tune.TuneConfig(metric="score", mode="max"),
+            # One worker process per CPU for the whole sweep, not one per trial.
+            tune_config=tune.TuneConfig(metric="score", mode="max", reuse_actors=True),
             run_config=tune.RunConfig(
                 name="tune", storage_path=str(folder.path.resolve()), verbose=1
             ),
