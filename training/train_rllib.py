@@ -42,10 +42,17 @@ RUN_FILES = ("config.yml", "summary.json", "ppo")
 RUN_KEYS = ("iterations", "checkpoint_frequency", "env_config", *CONFIG_SECTIONS)
 
 
+def read_yaml(path: Path) -> Any:
+    try:
+        return yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise InvalidArgumentError(f"{path}: not valid YAML ({e})") from None
+
+
 def load_settings(env_id: str, path: Path | None) -> dict[str, Any]:
     """The entry for `env_id` (else `default`) of the YAML file, checked for unknown keys."""
     path = path or HERE / "rllib" / "ppo.yml"
-    table = yaml.safe_load(path.read_text()) or {}
+    table = read_yaml(path)
     if not isinstance(table, dict):
         raise InvalidArgumentError(f"{path}: expected a mapping from env id to settings")
     entry = table.get(env_id, table.get("default"))
@@ -64,7 +71,10 @@ def apply_override(settings: dict[str, Any], item: str) -> None:
     key, sep, text = item.partition("=")
     if not sep or not key:
         raise InvalidArgumentError(f"--set {item!r}: expected SECTION.KEY=VALUE")
-    value = yaml.safe_load(text)
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise InvalidArgumentError(f"--set {item!r}: not a YAML value ({e})") from None
     section, dot, name = key.partition(".")
     if section not in RUN_KEYS:
         raise InvalidArgumentError(f"--set {item!r}: {section!r} is not one of {list(RUN_KEYS)}")

@@ -75,7 +75,10 @@ def shield_kwargs(shield: str, inflation: str, horizon: float, colreg: str) -> d
 def load_settings(path: Path | None) -> dict[str, Any]:
     """The sweep's settings, checked (so bad values fail before Ray starts)."""
     path = path or HERE / "rllib" / "tune_shield.yml"
-    s = yaml.safe_load(path.read_text()) or {}
+    try:
+        s = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise InvalidArgumentError(f"{path}: not valid YAML ({e})") from None
     if not isinstance(s, dict):
         raise InvalidArgumentError(f"{path}: expected a mapping")
     unknown = sorted(set(s) - set(KEYS))

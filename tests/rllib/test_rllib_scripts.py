@@ -96,13 +96,15 @@ def test_train_rllib_trains_checkpoints_and_logs(tmp_path, ray_address):
         (["--iterations", "0"], "iterations=0"),
         (["--seed", "-1"], "--seed -1"),
         (["--set", "env_runners.num_env_runners=5"], "needs 6 CPUs"),
+        (["--set", "training.lr=[1"], "not a YAML value"),
+        (["--config", "no-such-file.yml"], "No such file"),
     ],
 )
 def test_train_rllib_refuses_bad_input(tmp_path, args, message, monkeypatch, capsys):
     monkeypatch.delenv("RAY_ADDRESS", raising=False)
     train_rllib = script_module(TRAIN)
     out = tmp_path / "run"
-    with pytest.raises((InvalidArgumentError, SystemExit)) as e:
+    with pytest.raises((InvalidArgumentError, OSError, SystemExit)) as e:
         train_rllib.main(["--out", str(out), "--num-cpus", "2", *args])
     if e.type is SystemExit:  # argparse's errors, printed
         assert e.value.code == 2
@@ -186,6 +188,14 @@ def test_tune_shield_refuses_bad_input(tmp_path, change, message):
     assert done.returncode == 2, (done.returncode, done.stderr[-2000:])
     assert message in done.stderr, done.stderr[-2000:]
     assert not out.exists()
+
+
+def test_tune_shield_refuses_a_file_that_is_not_yaml(tmp_path):
+    cfg = tmp_path / "sweep.yml"
+    cfg.write_text("policy: [goal\n")
+    done = run(TUNE, "--config", cfg, "--out", tmp_path / "sweep", timeout=300)
+    assert done.returncode == 2 and "not valid YAML" in done.stderr, done.stderr[-2000:]
+    assert not (tmp_path / "sweep").exists()
 
 
 def test_bench_rllib_runs(capsys):
