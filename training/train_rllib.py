@@ -13,7 +13,10 @@ The run goes through Ray Tune (one trial), so the run folder ``--out`` (new or e
 never overwritten) receives ``config.yml`` (everything resolved), and under ``ppo/`` Tune's
 trial folder: ``result.json``, ``progress.csv``, TensorBoard event files
 (``tensorboard --logdir OUT``) and ``checkpoint_*`` folders (``Algorithm.from_checkpoint``);
-``summary.json`` names the last checkpoint and the final metrics.
+``summary.json`` names the last checkpoint and the final metrics; ``evaluation.md`` and
+``evaluation.json`` hold the final module's evaluation (deterministic actions, the training
+environment and shield) on ``--eval-episodes`` unseen seeds from 1,000,000 + seed, by
+``searoom.evaluation`` as for ``training/train.py``.
 
 Ray: a local instance on this machine's CPUs (``--num-cpus``), or the cluster at
 ``--address`` / ``RAY_ADDRESS`` (started with ``ray start --head``); every node needs searoom
@@ -33,12 +36,22 @@ from typing import Any
 import yaml
 
 import searoom
+from searoom import evaluation as ev
 from searoom.exceptions import InvalidArgumentError
 from searoom.outputs import OutputFolder
-from searoom.rllib import CONFIG_SECTIONS, env_name, init_ray, local_cpus, ppo_config
+from searoom.rllib import (
+    CONFIG_SECTIONS,
+    RLlibPolicy,
+    env_name,
+    init_ray,
+    local_cpus,
+    ppo_config,
+)
 
 HERE = Path(__file__).resolve().parent
-RUN_FILES = ("config.yml", "summary.json", "ppo")
+RUN_FILES = ("config.yml", "summary.json", "evaluation.md", "evaluation.json", "ppo")
+# Evaluation seeds start far from the training seeds (env runner w, environment i: seed + w + i).
+EVAL_SEED_OFFSET = 1_000_000
 RUN_KEYS = ("iterations", "checkpoint_frequency", "env_config", *CONFIG_SECTIONS)
 
 
@@ -119,12 +132,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, required=True, help="run folder, new or empty")
     p.add_argument("--address", default=None, help="Ray cluster address (default $RAY_ADDRESS)")
     p.add_argument("--num-cpus", type=int, default=None, help="CPUs of a local Ray instance")
+    p.add_argument("--eval-episodes", type=int, default=20, help="final evaluation (0: none)")
     args = p.parse_args(argv)
 
     if args.env not in searoom.ENV_IDS:
         p.error(f"--env {args.env!r}: expected one of {sorted(searoom.ENV_IDS)}")
     if args.seed < 0:
         p.error(f"--seed {args.seed}: must be non-negative")
+    if args.eval_episodes < 0:
+        p.error(f"--eval-episodes {args.eval_episodes}: must be non-negative")
     settings = load_settings(args.env, args.config)
     for item in args.set:
         apply_override(settings, item)
@@ -193,7 +209,26 @@ def main(argv: list[str] | None = None) -> int:
         ray.shutdown()
     folder.write_text("summary.json", json.dumps(summary, indent=1) + "\n")
     print(f"trained {summary['iterations']} iterations -> {summary['checkpoint']}")
+    if args.eval_episodes > 0:
+        evaluate(folder, summary["checkpoint"], args, settings.get("env_config") or {})
     return 0
+
+
+def evaluate(folder: OutputFolder, checkpoint: str, args: Any, env_config: dict) -> None:
+    """The final module, deterministic, on unseen seeds of the training id and environment
+    (its shield included), with searoom.evaluation; as training/train.py does."""
+    family = searoom.ENV_IDS[args.env]
+    first = EVAL_SEED_OFFSET + args.seed
+    case = ev.Case(
+        family, args.env, dict(env_config), range(first, first + args.eval_episodes), family
+    )
+    results = ev.run_episodes(case, RLlibPolicy(checkpoint), label=f"rllib-ppo-s{args.seed}")
+    rows = ev.summarize(results)
+    table = ev.markdown_table(rows)
+    folder.write_text("evaluation.md", table + "\n")
+    doc = {"rows": rows, "episodes": [{"seed": r.seed, **r.metrics} for r in results]}
+    folder.write_text("evaluation.json", json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    print(table)
 
 
 if __name__ == "__main__":

@@ -17,6 +17,11 @@
   `address` (default: the ``RAY_ADDRESS`` environment variable), so one script runs
   unchanged on a laptop and on a cluster started with ``ray start --head``.
 
+- `RLlibPolicy(checkpoint)`: the RLModule of a PPO checkpoint as a `searoom.policies.Policy`
+  (deterministic: the action distribution's mode), so `searoom.evaluation` runs it like any
+  other policy. An RLlib checkpoint is a set of pickles, and loading one runs code: load only
+  your own.
+
 Ray is imported by these functions only, so ``import searoom`` never needs it.
 """
 
@@ -24,12 +29,23 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
-from searoom._registration import ENV_IDS
-from searoom.exceptions import InvalidArgumentError
+import numpy as np
 
-__all__ = ["CONFIG_SECTIONS", "env_name", "init_ray", "local_cpus", "ppo_config"]
+from searoom._registration import ENV_IDS
+from searoom.exceptions import InvalidArgumentError, MissingFileError
+from searoom.policies import Policy, shield_kwargs
+
+__all__ = [
+    "CONFIG_SECTIONS",
+    "RLlibPolicy",
+    "env_name",
+    "init_ray",
+    "local_cpus",
+    "ppo_config",
+]
 
 #: The `AlgorithmConfig` methods a YAML entry may set, one mapping of keyword arguments each.
 CONFIG_SECTIONS = (
@@ -131,3 +147,47 @@ def ppo_config(
         except TypeError as e:
             raise InvalidArgumentError(f"config section {name!r}: {e}") from None
     return config.env_runners(gym_env_vectorize_mode=vectorize_mode).debugging(seed=seed)
+
+
+# Where an Algorithm checkpoint keeps the single-agent module.
+_MODULE_PATH = ("learner_group", "learner", "rl_module", "default_policy")
+
+
+class RLlibPolicy(Policy):
+    """The RLModule of an RLlib checkpoint (an `Algorithm` checkpoint folder, or the module's
+    own folder inside it), acting deterministically; `shield` as `searoom.policies`' deployment
+    shields (None: the environment's)."""
+
+    name = "rllib"
+
+    def __init__(self, checkpoint: str | os.PathLike[str], shield: str | None = None) -> None:
+        import gymnasium as gym
+        from ray.rllib.core.rl_module.rl_module import RLModule
+
+        path = Path(checkpoint)
+        if path.joinpath(*_MODULE_PATH).is_dir():
+            path = path.joinpath(*_MODULE_PATH)
+        if not (path / "module_state.pkl").is_file():
+            raise MissingFileError(
+                f"RLlib checkpoint {checkpoint}: no single-agent module there (expected "
+                f"{'/'.join(_MODULE_PATH)}/module_state.pkl)"
+            )
+        self.module = RLModule.from_checkpoint(path)
+        discrete = isinstance(self.module.action_space, gym.spaces.Discrete)
+        super().__init__("discrete" if discrete else "continuous")
+        self._dist = self.module.get_inference_action_dist_cls()
+        if shield is not None:
+            self.env_kwargs.update(shield_kwargs(shield))
+            self.shield_name = shield
+
+    def act(self, obs: np.ndarray, seeds: np.ndarray, step: int) -> np.ndarray:
+        import torch
+
+        with torch.no_grad():
+            out = self.module.forward_inference({"obs": torch.as_tensor(obs, dtype=torch.float32)})
+            action = self._dist.from_logits(out["action_dist_inputs"]).to_deterministic().sample()
+        a = action.numpy()
+        if self.action_type == "discrete":
+            return a.astype(np.int64)
+        # PPO's actions are normalised to the space, [-1, 1]; a Gaussian's mean can lie beyond.
+        return np.clip(a, -1.0, 1.0).astype(np.float32)

@@ -11,8 +11,8 @@ from gymnasium.vector import AutoresetMode
 from ray.rllib.env.single_agent_env_runner import SingleAgentEnvRunner
 
 from searoom.env import SearoomEnv
-from searoom.exceptions import InvalidArgumentError
-from searoom.rllib import env_name, init_ray, ppo_config
+from searoom.exceptions import InvalidArgumentError, MissingFileError
+from searoom.rllib import RLlibPolicy, env_name, init_ray, ppo_config
 from searoom.vector import SearoomVectorEnv
 
 ENV = "searoom/MultiShip-v0"
@@ -154,3 +154,8 @@ def test_searoom_rllib_refuses_bad_settings(monkeypatch):
         init_ray("127.0.0.1:1", num_cpus=2)
     with pytest.raises(InvalidArgumentError, match="num_cpus"):
         init_ray(None, num_cpus=0)
+
+
+def test_an_rllib_policy_needs_a_module_checkpoint(tmp_path):
+    with pytest.raises(MissingFileError, match="no single-agent module"):
+        RLlibPolicy(tmp_path)

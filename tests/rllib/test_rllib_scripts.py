@@ -62,7 +62,7 @@ def test_train_rllib_trains_checkpoints_and_logs(tmp_path, ray_address):
     out = tmp_path / "run"
     # Sampling in the trial itself (remote env runners: test_rllib_env), to save a process.
     done = run(
-        TRAIN, "--iterations", 2, "--seed", 3, "--out", out, *TINY,
+        TRAIN, "--iterations", 2, "--seed", 3, "--out", out, *TINY, "--eval-episodes", 2,
         "--set", "env_runners.num_env_runners=0", env={"RAY_ADDRESS": ray_address},
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-4000:]
@@ -77,6 +77,11 @@ def test_train_rllib_trains_checkpoints_and_logs(tmp_path, ray_address):
     assert list(trial.glob("events.out.tfevents.*")), sorted(p.name for p in trial.iterdir())
     lines = (trial / "result.json").read_text().splitlines()
     assert [json.loads(line)["training_iteration"] for line in lines] == [1, 2]
+    # The final module evaluated by searoom.evaluation on unseen seeds, in the training env.
+    evaluation = json.loads((out / "evaluation.json").read_text())
+    assert [e["seed"] for e in evaluation["episodes"]] == [1_000_003, 1_000_004]
+    assert evaluation["rows"][0]["family"] == "multi_ship"
+    assert "| `rllib-ppo-s3` | multi_ship | 2 |" in (out / "evaluation.md").read_text()
 
     # The run folder is never reused: the same command again is refused, nothing touched.
     before = sorted(p.relative_to(out) for p in out.rglob("*"))
@@ -97,6 +102,7 @@ def test_train_rllib_trains_checkpoints_and_logs(tmp_path, ray_address):
         (["--seed", "-1"], "--seed -1"),
         (["--set", "env_runners.num_env_runners=5"], "needs 6 CPUs"),
         (["--set", "training.lr=[1"], "not a YAML value"),
+        (["--eval-episodes", "-1"], "--eval-episodes -1"),
         (["--config", "no-such-file.yml"], "No such file"),
     ],
 )
