@@ -3,7 +3,8 @@
     python training/train_rllib.py --env searoom/MultiShip-v0 --iterations 100 --seed 0 \\
         --out runs/rllib-ppo
 
-Needs the ``rllib`` extra (``pip install 'searoom[rllib]'``). Settings come from
+Single agent (multi-agent: pending the PettingZoo environment). Needs the ``rllib`` extra
+(``pip install 'searoom[rllib]'``). Settings come from
 ``training/rllib/ppo.yml``: a mapping from env id (else ``default``) to ``iterations``,
 ``checkpoint_frequency``, ``env_config`` (the environment's arguments) and sections of RLlib's
 ``AlgorithmConfig`` (``env_runners``, ``training``, ``rl_module``, ...; each a mapping of that
