@@ -60,6 +60,7 @@ pub use traffic::{BehaviourKind, TrafficConfig};
 pub use vessel::dynamics::{Controls, advance, execute, integrate};
 pub use vessel::reach::{Plan, ReachableSet, vcs};
 pub use vessel::sensor::{Contact, Kinematics, Sensor, SensorConfig};
+pub use vessel::track::{ContactTrack, TrackConfig, TrackCovariance, Tracker};
 pub use vessel::{Command, VesselPreset, VesselState};
 pub use world::{
     Collision, NearMiss, OtherBody, PairReport, Ship, ShipRole, StepEvents, TrafficCollision,

@@ -2,12 +2,13 @@
 //! its autopilot takes.
 //!
 //! Beside it: [`dynamics`] (the plants and the autopilot), [`reach`] (what one decision interval
-//! can reach: the plan and the VCS) and [`sensor`] (what own ship perceives of other ships).
-//! Uses only the shared files and the geometry crate.
+//! can reach: the plan and the VCS), [`sensor`] (what own ship perceives of other ships) and
+//! [`track`] (the tracks it keeps of them). Uses only the shared files and the geometry crate.
 
 pub mod dynamics;
 pub mod reach;
 pub mod sensor;
+pub mod track;
 
 use serde::{Deserialize, Serialize};
 

@@ -1,6 +1,7 @@
 //! What own ship perceives of the other ships: position and velocity with Gaussian noise, a
 //! maximum detection range and random dropout. The shield and the observations use what is
-//! sensed; collision checks use the truth.
+//! sensed (through the tracks of [`crate::vessel::track`] when [`SensorConfig::tracking`] is
+//! set); collision checks use the truth.
 
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
@@ -10,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::Vec2;
 use crate::bounds::{MAX_POSITION_SIGMA, MAX_RANGE, MAX_SPEED};
 use crate::error::{Result, positive_within, probability, within};
+use crate::vessel::track::TrackConfig;
 
 /// Sensor model. `Default` is a perfect sensor (no noise, unlimited range, no dropout), used
 /// by the canonical scenarios; [`SensorConfig::rough`] is the noisy variant.
@@ -29,19 +31,25 @@ pub struct SensorConfig {
     /// Probability that a ship within range is missed in a given step.
     #[serde(default)]
     pub dropout: f64,
+    /// Contact tracking over the detections (`None`: the raw detections, each step on its
+    /// own; a missed ship is then absent for that step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackConfig>,
 }
 
 impl SensorConfig {
     /// A rough harbour sensor: 1.5 km range, 5 m position and 0.25 m/s velocity error per axis,
     /// 5 % dropout. The figures are of the order of a small-craft marine radar with target
     /// tracking in clutter (range resolution of metres, tracked speed to a few tenths of a
-    /// m/s) and of AIS-less contacts lost now and then.
+    /// m/s) and of AIS-less contacts lost now and then. Tracked with the default
+    /// [`TrackConfig`].
     pub fn rough() -> Self {
         Self {
             range: Some(1500.0),
             position_sigma: 5.0,
             velocity_sigma: 0.25,
             dropout: 0.05,
+            tracking: Some(TrackConfig::default()),
         }
     }
 
@@ -74,7 +82,11 @@ impl SensorConfig {
             MAX_SPEED,
             "must be finite, >= 0 and at most 100 m/s",
         )?;
-        probability("sensor.dropout", self.dropout)
+        probability("sensor.dropout", self.dropout)?;
+        match self.tracking {
+            Some(t) => t.validate(),
+            None => Ok(()),
+        }
     }
 }
 

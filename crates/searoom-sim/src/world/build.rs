@@ -12,6 +12,7 @@ use crate::sea::spatial::HashGrid;
 use crate::traffic::{BehaviourKind, Traffic};
 use crate::vessel::VesselState;
 use crate::vessel::sensor::Sensor;
+use crate::vessel::track::Tracker;
 
 fn sim_err(path: &str) -> impl Fn(crate::SimError) -> ScenarioError + '_ {
     move |e| ScenarioError::new(path, e.to_string())
@@ -131,6 +132,12 @@ impl World {
             .map_err(sim_err("sensor"))?;
         let n = ships.len();
         let n_targets = n - 1;
+        let tracker = match scenario.sensor.tracking {
+            Some(t) => {
+                Some(Tracker::new(t, &scenario.sensor, n_targets).map_err(sim_err("sensor"))?)
+            }
+            None => None,
+        };
         let max_radius = ships.iter().map(|s| s.radius).fold(0.0, f64::max);
         // Cells the size of the behaviours' search range keep those queries to a few cells;
         // collision queries are much smaller and touch one to four.
@@ -155,6 +162,7 @@ impl World {
         let deciding = (0..n_targets)
             .filter(|&t| traffic.fixed_command(t).is_none())
             .collect();
+        let tracked = tracker.is_some();
         let mut world = Self {
             config,
             colreg: scenario.colreg,
@@ -167,6 +175,7 @@ impl World {
             traffic,
             disturbance,
             sensor,
+            tracker,
             trackers: vec![EncounterTracker::new(); n_targets],
             step: 0,
             events: StepEvents::with_capacity(n_targets, obstacles.len()),
@@ -176,6 +185,7 @@ impl World {
             positions: Vec::with_capacity(n),
             deciding,
             contacts: Vec::with_capacity(n_targets),
+            detections: Vec::with_capacity(if tracked { n_targets } else { 0 }),
             gaps: Vec::with_capacity(scenario.obstacles.len() + 1),
             grid: HashGrid::new(n, cell),
             max_radius,

@@ -294,13 +294,22 @@ impl World {
         events.out_of_bounds = self.bounds.is_some_and(|b| !b.contains(own.state.position));
         events.time_limit = self.step >= self.limit_steps;
 
-        self.sensor.observe_each(
-            self.ships[0].state.position,
-            self.ships[1..].iter().map(|s| Kinematics {
-                position: s.state.position,
-                velocity: s.velocity,
-            }),
-            &mut self.contacts,
-        );
+        let truth = self.ships[1..].iter().map(|s| Kinematics {
+            position: s.state.position,
+            velocity: s.velocity,
+        });
+        let own_position = self.ships[0].state.position;
+        match &mut self.tracker {
+            None => self
+                .sensor
+                .observe_each(own_position, truth, &mut self.contacts),
+            Some(tracker) => {
+                self.sensor
+                    .observe_each(own_position, truth, &mut self.detections);
+                tracker.update(dt, &self.detections);
+                self.contacts.clear();
+                self.contacts.extend_from_slice(tracker.contacts());
+            }
+        }
     }
 }

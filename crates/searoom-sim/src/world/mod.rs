@@ -17,7 +17,8 @@
 //! 4. the disturbances advance, velocities over ground are refreshed with the next interval's
 //!    drift, the spatial index is rebuilt;
 //! 5. events are computed from the true states, the encounter trackers of every (own, target)
-//!    pair are updated, and the sensor observes the targets.
+//!    pair are updated, and the sensor observes the targets (and, with
+//!    [`crate::SensorConfig::tracking`], the contact tracks take the detections in).
 //!
 //! Definitions used by the events:
 //! - collision: hull discs overlap, centre distance `< r_own + r_target` with the collision
@@ -57,6 +58,7 @@ use crate::sea::spatial::HashGrid;
 use crate::traffic::{BehaviourKind, ShipView, Traffic, TrafficConfig};
 use crate::vessel::reach::ReachableSet;
 use crate::vessel::sensor::{Contact, Sensor};
+use crate::vessel::track::{TrackCovariance, Tracker};
 use crate::vessel::{VesselPreset, VesselState};
 
 /// World parameters that are not part of a scenario.
@@ -131,6 +133,8 @@ pub struct World {
     obstacles: Obstacles,
     disturbance: Disturbance,
     sensor: Sensor,
+    /// The contact tracks, when the sensor is tracked.
+    tracker: Option<Tracker>,
     trackers: Vec<EncounterTracker>,
     step: u64,
     events: StepEvents,
@@ -142,6 +146,8 @@ pub struct World {
     /// The targets that decide their command each step.
     deciding: Vec<usize>,
     contacts: Vec<Contact>,
+    /// This step's raw detections, when tracked (else they are `contacts`).
+    detections: Vec<Contact>,
     gaps: Vec<(usize, f64)>,
     grid: HashGrid,
     max_radius: f64,
@@ -214,9 +220,21 @@ impl World {
         &self.traffic
     }
 
-    /// What own ship senses of the targets now (`Contact::index` is the target index).
+    /// What own ship senses of the targets now (`Contact::index` is the target index): the
+    /// tracks when the sensor is tracked, else this step's detections.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
+    }
+
+    /// The covariance of each of [`World::contacts`] when tracked; empty for raw detections
+    /// (which carry no estimate of their error: the shield takes them as exact).
+    pub fn contact_covariances(&self) -> &[TrackCovariance] {
+        self.tracker.as_ref().map_or(&[], Tracker::covariances)
+    }
+
+    /// The contact tracks, when the sensor is tracked.
+    pub fn tracker(&self) -> Option<&Tracker> {
+        self.tracker.as_ref()
     }
 
     /// Own ship's encounter role with each target (hysteresis held), in target order.
