@@ -28,7 +28,7 @@ SHIELD_MODES: tuple[str, ...] = tuple(_native.shield_mode_names())
 """The shield modes of ``shield=`` (``off`` for none), as the native module names them."""
 
 _ACTION_TYPES = ("continuous", "discrete")
-_INFLATIONS = ("d_safe", "adaptive", "none")
+_INFLATIONS = ("d_safe", "adaptive", "none", "tracked")
 _RENDER_MODES = ("human", "rgb_array")
 
 
@@ -174,8 +174,10 @@ class SearoomEnv(gym.Env, EzPickle):
     - `reward_weights`: a dict of term weights; `colreg_rewards`: thresholds of the COLREG
       terms (`clear_turn_deg`, `early_fraction`, `port_tolerance_deg`, `keep_heading_deg`,
       `keep_speed_fraction`, `stand_on_act_tcpa`).
-    - `shield_horizon=120` (s), `inflation="d_safe"` (`"adaptive"`, `"none"`),
-      `colreg_constraints=True`; `shield_config`: any other shield field.
+    - `shield_horizon=120` (s), `inflation="d_safe"` (`"adaptive"`, `"none"`, `"tracked"`:
+      `d_safe` plus a confidence bound of each contact's track, see docs/safety.md),
+      `colreg_constraints=True`; `shield_config`: any other shield field (e.g.
+      `tracked_confidence`, `tracked_lookahead`).
     - `render_mode=None`: `"rgb_array"` or `"human"` (see Rendering).
     - `render_size=(600, 600)`: `(width, height)` of the picture (px, each 1 to 16384).
     - `render_view="follow"`: centred on own ship, `render_span` metres across the

@@ -91,6 +91,7 @@ impl VelocityFilter for Unshielded {
             min_ttc_after: ttc,
             cones: 0,
             rules: 0,
+            max_inflation: 0.0,
         })
     }
 }

@@ -59,6 +59,7 @@ use super::{ContactDisc, Env, EnvError, StaticDisc, VelocityFilter};
 use crate::Vec2;
 use crate::angle::wrap_pi;
 use crate::colreg::Encounter;
+use crate::vessel::track::TrackCovariance;
 
 /// Number of own-ship features.
 pub const OWN_FEATURES: usize = 12;
@@ -391,13 +392,18 @@ impl<F: VelocityFilter> Env<F> {
         self.contacts.clear();
         self.roles.clear();
         self.candidates.clear();
-        for c in world.contacts() {
+        let covariances = world.contact_covariances();
+        for (k, c) in world.contacts().iter().enumerate() {
             let target = &world.targets()[c.index];
             let encounter = pairs.get(c.index).map_or(Encounter::None, |p| p.encounter);
             self.contacts.push(ContactDisc {
                 position: c.position,
                 velocity: c.velocity,
                 radius: target.radius,
+                covariance: covariances
+                    .get(k)
+                    .copied()
+                    .unwrap_or(TrackCovariance::EXACT),
             });
             self.roles.push(Some(encounter));
             if (c.position - own_p).norm_squared() <= range * range {

@@ -11,6 +11,7 @@ use crate::Vec2;
 use crate::angle::{direction_angle, wrap_pi};
 use crate::colreg::Encounter;
 use crate::error::Result;
+use crate::vessel::track::TrackCovariance;
 
 /// What [`Shield::build`] saw: the cones of one step, built or not, and whether own ship
 /// stands on for any contact.
@@ -28,9 +29,40 @@ impl Shield {
     /// relative velocity `rel`, the obstacle's largest acceleration `a`, all finite and the
     /// radius and acceleration non-negative (as [`Shield::filter`] checks them).
     pub fn inflated_radius(&self, r0: f64, p: Vec2, rel: Vec2, a: f64) -> Result<f64> {
+        self.inflated_radius_tracked(r0, p, rel, a, &TrackCovariance::EXACT)
+            .map(|(r, _)| r)
+    }
+
+    /// [`Shield::inflated_radius`] for a contact with the track covariance `cov`, and the
+    /// `tracked` bound it holds (m, 0 in the other modes): `k sigma(t)`, `sigma(t)` the
+    /// track's position deviation per axis `t` seconds ahead, `t` the time to the closest
+    /// approach at the present velocities within `[0, horizon]` (the time a collision on this
+    /// pass would happen at) and at most `tracked_lookahead`, `k` [`ShieldConfig::tracked_factor`](super::ShieldConfig::tracked_factor).
+    pub fn inflated_radius_tracked(
+        &self,
+        r0: f64,
+        p: Vec2,
+        rel: Vec2,
+        a: f64,
+        cov: &TrackCovariance,
+    ) -> Result<(f64, f64)> {
         let t = self.config.action_period;
         // `t` and `a` were validated with the config, `r0` and `rel` with the filter's inputs.
-        Ok(match self.config.inflation {
+        let r = match self.config.inflation {
+            Inflation::Tracked => {
+                let ds = d_safe_unchecked(r0, rel.norm(), t, a);
+                if cov.is_exact() {
+                    return Ok((ds, 0.0));
+                }
+                let tcpa = cpa_unchecked(p, rel).tcpa;
+                let ahead = if tcpa.is_finite() {
+                    tcpa.clamp(0.0, self.config.horizon.min(self.config.tracked_lookahead))
+                } else {
+                    0.0
+                };
+                let bound = self.tracked_factor * cov.position_sigma_at(ahead);
+                return Ok((ds + bound, bound));
+            }
             Inflation::None => r0,
             Inflation::DSafe => d_safe_unchecked(r0, rel.norm(), t, a),
             Inflation::Adaptive => {
@@ -39,7 +71,8 @@ impl Shield {
                 let t_c = ttc_unchecked(p, rel, r0);
                 self.adaptive.radius(r0, ds, d_c, t_c, t)?
             }
-        })
+        };
+        Ok((r, 0.0))
     }
 
     /// Builds the cones (and the rules and stand-on indices) of one step. With `reach` (the
@@ -101,6 +134,8 @@ impl Shield {
             self.remembered.resize(contacts.len(), None);
         }
         self.hold_horizon = cfg.rule17.tcpa;
+        self.inflations.clear();
+        self.inflations.resize(contacts.len(), 0.0);
         for (i, c) in contacts.iter().enumerate() {
             let p = c.position - own.position;
             // Beyond the cones' range the manoeuvre setting still follows the contact: its
@@ -113,7 +148,15 @@ impl Shield {
             let rel = v_r - c.velocity;
             let mut r = if in_reach {
                 in_range.cones += 1;
-                self.inflated_radius(own.radius + c.radius, p, rel, cfg.obstacle_accel_max)?
+                let (r, bound) = self.inflated_radius_tracked(
+                    own.radius + c.radius,
+                    p,
+                    rel,
+                    cfg.obstacle_accel_max,
+                    &c.covariance,
+                )?;
+                self.inflations[i] = bound;
+                r
             } else {
                 0.0
             };

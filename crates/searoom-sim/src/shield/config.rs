@@ -73,6 +73,12 @@ pub enum Inflation {
     DSafe,
     /// The adaptive radius of eqs. 6-7, between `r_OR` and `d_safe`.
     Adaptive,
+    /// `d_safe` plus a confidence bound on the contact's track: the radius within which the
+    /// contact's true position lies with probability [`ShieldConfig::tracked_confidence`] at
+    /// the closest approach (present velocities, at most the horizon), from the track's
+    /// position and velocity covariance grown to that time (see [`crate::vessel::track`]).
+    /// An exact contact (zero covariance) gets `d_safe` exactly.
+    Tracked,
 }
 
 /// Rule 17 for own ship as the stand-on vessel (crossing stand-on and being overtaken).
@@ -130,6 +136,15 @@ pub struct ShieldConfig {
     /// Default 0.5, a small
     /// outboard craft's (merchant ships manage 0.02-0.03); static discs use 0.
     pub obstacle_accel_max: f64,
+    /// Chance level of the `tracked` inflation's bound (in (0, 1); default 0.99): the
+    /// contact's true position lies within the bound with this probability when its track's
+    /// errors are Gaussian with the track's covariance.
+    pub tracked_confidence: f64,
+    /// Longest look-ahead of the `tracked` bound (s, at most [`MAX_DURATION`], or `inf`: the
+    /// horizon): the bound is the track's spread at the closest approach, but at most this far
+    /// ahead. The shield decides again every step on refined tracks, so the spread that counts
+    /// is the one own ship could not react to.
+    pub tracked_lookahead: f64,
     /// Distance factor `k_df` of eq. 7 (adaptive inflation; at most [`MAX_FACTOR`]; default 1).
     pub adaptive_k_df: f64,
     /// Time factor `k_tf` of eq. 7 (adaptive inflation; at most [`MAX_FACTOR`]; default 1).
@@ -155,6 +170,8 @@ impl Default for ShieldConfig {
             inflation: Inflation::DSafe,
             action_period: 1.0,
             obstacle_accel_max: 0.5,
+            tracked_confidence: 0.99,
+            tracked_lookahead: 10.0,
             adaptive_k_df: 1.0,
             adaptive_k_tf: 1.0,
             colreg: true,
@@ -166,6 +183,13 @@ impl Default for ShieldConfig {
 }
 
 impl ShieldConfig {
+    /// The factor `k` of the `tracked` bound: for an isotropic Gaussian position error of
+    /// standard deviation `sigma` per axis the distance is Rayleigh-distributed, and lies
+    /// within `k sigma` with probability `c` for `k = sqrt(-2 ln(1 - c))` (3.03 at 99 %).
+    pub fn tracked_factor(&self) -> f64 {
+        (-2.0 * (1.0 - self.tracked_confidence).ln()).sqrt()
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<()> {
         if !(self.horizon > 0.0 && self.horizon <= MAX_DURATION || self.horizon == f64::INFINITY) {
@@ -187,6 +211,20 @@ impl ShieldConfig {
             MAX_ACCEL,
             "must be finite, >= 0 and at most 100 m/s^2",
         )?;
+        let c = self.tracked_confidence;
+        if c.is_nan() || c <= 0.0 || c >= 1.0 {
+            return invalid(
+                "shield.tracked_confidence",
+                "must be a probability strictly between 0 and 1",
+            );
+        }
+        let l = self.tracked_lookahead;
+        if !(l == f64::INFINITY || (0.0..=MAX_DURATION).contains(&l)) {
+            return invalid(
+                "shield.tracked_lookahead",
+                "must be >= 0 and at most 1e6 s, or inf (the horizon)",
+            );
+        }
         const FACTOR: &str = "must be finite, > 0 and at most 1e6";
         positive_within(
             "shield.adaptive_k_df",

@@ -26,7 +26,9 @@
 //!
 //! Guarantee (with its assumptions): if every contact keeps a constant velocity over ground,
 //! the mode is `vo` (an IVO or HIVO velocity is safe only if the other ship reciprocates), own
-//! ship moves at the executed velocity and the sensing is exact, then the executed velocity
+//! ship moves at the executed velocity and the sensing is exact (with tracked sensing: to the
+//! chance level of the `tracked` bound, when the track's errors are Gaussian with its
+//! covariance), then the executed velocity
 //! keeps the (inflated) discs apart for the horizon unless the step reports `infeasible`. In the
 //! closed loop own ship needs part of the interval to reach the new velocity; the inflation
 //! (`v_OR T` of eq. 4 is the relative travel in one action period) is what covers that transient.
@@ -45,6 +47,7 @@ use searoom_geometry::{AdaptiveRadius, MAX_MAGNITUDE, SelectionScratch, Velocity
 
 use crate::Vec2;
 use crate::error::{Result, invalid, within};
+use crate::vessel::track::TrackCovariance;
 
 mod cones;
 mod config;
@@ -78,6 +81,9 @@ pub struct ContactDisc {
     pub velocity: Vec2,
     /// Collision radius (m).
     pub radius: f64,
+    /// The track's covariance ([`TrackCovariance::EXACT`] for an exact contact); only the
+    /// `tracked` inflation reads it.
+    pub covariance: TrackCovariance,
 }
 
 /// A static obstacle disc (buoy, pile, a piece of a coastline chain).
@@ -122,6 +128,10 @@ pub struct Shield {
     reach_sector: Option<(f64, f64)>,
     /// Whether give-way cones take the passing distance (off for the retry without it).
     pass_inflation: bool,
+    /// Per contact of the last step: the `tracked` bound added to its cone's radius (m).
+    inflations: Vec<f64>,
+    /// [`ShieldConfig::tracked_factor`], worked out once.
+    tracked_factor: f64,
 }
 
 /// Whether every input of a filter is valid, in one pass without a `Result` per value (the
@@ -216,6 +226,8 @@ impl Shield {
             hold_horizon: f64::INFINITY,
             reach_sector: None,
             pass_inflation: true,
+            inflations: Vec::with_capacity(n_obstacles),
+            tracked_factor: config.tracked_factor(),
         })
     }
 
@@ -256,5 +268,12 @@ impl Shield {
     /// The COLREG constraints of the last step.
     pub fn rules(&self) -> &[Wedge] {
         &self.rules
+    }
+
+    /// Per contact of the last step, in input order: the confidence bound the `tracked`
+    /// inflation added to its cone's radius on top of `d_safe` (m; 0 in the other modes, for
+    /// exact contacts and beyond the range).
+    pub fn inflations(&self) -> &[f64] {
+        &self.inflations
     }
 }

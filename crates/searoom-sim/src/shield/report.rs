@@ -32,6 +32,9 @@ pub struct ShieldReport {
     pub cones: usize,
     /// Number of COLREG passing-side constraints applied.
     pub rules: usize,
+    /// The largest confidence bound the `tracked` inflation added to a cone this step (m; 0
+    /// in the other modes and for exact contacts; per contact in [`Shield::inflations`]).
+    pub max_inflation: f64,
 }
 
 /// Time until the hull discs penetrate, for reports: `0` when they already overlap, `inf` for a

@@ -49,6 +49,7 @@ impl Shield {
             check_inputs(commanded, own, contacts, statics)?;
         }
         let min_ttc_before = self.hull_min_ttc(commanded, own, contacts, statics);
+        self.inflations.clear();
         self.obstacles.clear();
         self.held.clear();
         self.stand_on.clear();
@@ -67,6 +68,7 @@ impl Shield {
                 min_ttc_after: min_ttc_before,
                 cones: 0,
                 rules: 0,
+                max_inflation: 0.0,
             });
         };
 
@@ -161,6 +163,7 @@ impl Shield {
             },
             cones: in_range.cones,
             rules: self.rules.len(),
+            max_inflation: self.inflations.iter().copied().fold(0.0, f64::max),
         })
     }
 

@@ -277,6 +277,7 @@ impl VelocityFilter for Halve {
             min_ttc_after: min_ttc_unshielded(executed, input)?,
             cones: input.contacts.len() + input.statics.len(),
             rules: 0,
+            max_inflation: 0.0,
         })
     }
 }

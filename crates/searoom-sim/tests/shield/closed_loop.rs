@@ -91,6 +91,7 @@ fn under_current_the_shield_speaks_over_ground() {
         position: ahead,
         velocity: -own.velocity_over_ground.normalize() * 3.0,
         radius: 10.0,
+        covariance: TrackCovariance::EXACT,
     };
     let mut shield = Shield::new(config(ShieldMode::Vo, Inflation::DSafe, true)).unwrap();
     let r = shield

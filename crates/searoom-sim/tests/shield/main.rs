@@ -12,8 +12,8 @@ use searoom_sim::shield::{
     StaticDisc,
 };
 use searoom_sim::{
-    ColregConfig, Command, Encounter, EncounterTracker, Pose, Vec2, VesselPreset, VesselState,
-    advance, vcs,
+    ColregConfig, Command, Encounter, EncounterTracker, Pose, TrackCovariance, Vec2, VesselPreset,
+    VesselState, advance, vcs,
 };
 
 mod closed_loop;
@@ -55,6 +55,7 @@ fn contact(px: f64, py: f64, vx: f64, vy: f64, radius: f64) -> ContactDisc {
         position: v(px, py),
         velocity: v(vx, vy),
         radius,
+        covariance: TrackCovariance::EXACT,
     }
 }
 
@@ -101,6 +102,7 @@ fn random_scene(rng: &mut Xoshiro256PlusPlus) -> (Vec<ContactDisc>, Vec<StaticDi
                 position: meet - vel * t_hit,
                 velocity: vel,
                 radius: rng.random_range(2.0..30.0),
+                covariance: TrackCovariance::EXACT,
             }
         })
         .filter(|c| c.position.norm() > c.radius + 40.0)
@@ -273,6 +275,7 @@ fn closed_loop(mode: ShieldMode, inflation: Inflation, episodes: u64) -> Tally {
                 position: target.position,
                 velocity: target.velocity,
                 radius: target.radius,
+                covariance: TrackCovariance::EXACT,
             }];
             let r = shield
                 .filter(command, &own, &vcs, &contacts, &[], &[Some(role)])

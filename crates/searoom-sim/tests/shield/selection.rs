@@ -335,3 +335,94 @@ fn inflation_rules_are_monotone() {
         .unwrap();
     assert!(a > 10.0 && a < r);
 }
+
+#[test]
+fn tracked_inflation_is_d_safe_plus_a_chance_bound_grown_to_the_closest_approach() {
+    let tracked = |confidence: f64, lookahead: f64| {
+        Shield::new(ShieldConfig {
+            inflation: Inflation::Tracked,
+            tracked_confidence: confidence,
+            tracked_lookahead: lookahead,
+            ..ShieldConfig::default()
+        })
+        .unwrap()
+    };
+    let plain = Shield::new(config(ShieldMode::Hivo, Inflation::DSafe, true)).unwrap();
+    let (r0, a) = (4.3, 0.5);
+    // Closing head-on at 3 m/s from 300 m: the closest approach is 100 s ahead.
+    let (p, rel) = (v(0.0, 300.0), v(0.0, 3.0));
+    let cov = TrackCovariance {
+        position: 4.0,
+        cross: 0.0,
+        velocity: 0.01,
+    };
+    let d_safe = plain.inflated_radius(r0, p, rel, a).unwrap();
+    let s = tracked(0.99, f64::INFINITY);
+    let (r, bound) = s.inflated_radius_tracked(r0, p, rel, a, &cov).unwrap();
+    // k = sqrt(-2 ln 0.01) (Rayleigh at 99 %), sigma(100 s) = sqrt(4 + 100^2 0.01).
+    let k = (-2.0 * 0.01f64.ln()).sqrt();
+    assert!((k - 3.034_854).abs() < 1e-6);
+    assert!((bound - k * 104f64.sqrt()).abs() < 1e-9, "{bound}");
+    assert!((r - (d_safe + bound)).abs() < 1e-9);
+    // Monotone in the uncertainty, the time ahead and the chance level.
+    let wider = TrackCovariance {
+        velocity: 0.02,
+        ..cov
+    };
+    let farther = v(0.0, 600.0);
+    let grow = |s: &Shield, p, c: &TrackCovariance| s.inflated_radius_tracked(r0, p, rel, a, c);
+    assert!(grow(&s, p, &wider).unwrap().1 > bound);
+    assert!(grow(&s, farther, &cov).unwrap().1 > bound);
+    assert!(grow(&tracked(0.9, f64::INFINITY), p, &cov).unwrap().1 < bound);
+    // The look-ahead caps the time: 10 s ahead, sigma = sqrt(4 + 1).
+    let capped = grow(&tracked(0.99, 10.0), p, &cov).unwrap().1;
+    assert!((capped - k * 5f64.sqrt()).abs() < 1e-9);
+    // Diverging: the position spread only; exact: d_safe bit for bit.
+    let away = s.inflated_radius_tracked(r0, p, -rel, a, &cov).unwrap().1;
+    assert!((away - 2.0 * k).abs() < 1e-9);
+    let exact = s
+        .inflated_radius_tracked(r0, p, rel, a, &TrackCovariance::EXACT)
+        .unwrap();
+    assert_eq!((exact.0.to_bits(), exact.1), (d_safe.to_bits(), 0.0));
+    // Settings outside their domain are named.
+    for (bad, field) in [
+        (tracked_config(1.0, 10.0), "shield.tracked_confidence"),
+        (tracked_config(f64::NAN, 10.0), "shield.tracked_confidence"),
+        (tracked_config(0.99, -1.0), "shield.tracked_lookahead"),
+    ] {
+        match Shield::new(bad) {
+            Err(searoom_sim::SimError::Invalid { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+fn tracked_config(confidence: f64, lookahead: f64) -> ShieldConfig {
+    ShieldConfig {
+        inflation: Inflation::Tracked,
+        tracked_confidence: confidence,
+        tracked_lookahead: lookahead,
+        ..ShieldConfig::default()
+    }
+}
+
+#[test]
+fn the_report_gives_the_tracked_bound_per_contact() {
+    let (own, vcs) = own_usv();
+    let mut shield = Shield::new(tracked_config(0.99, 10.0)).unwrap();
+    let mut spread = contact(0.0, 300.0, 0.0, -3.0, 2.15);
+    spread.covariance = TrackCovariance {
+        position: 9.0,
+        cross: 0.0,
+        velocity: 0.0,
+    };
+    let exact = contact(200.0, 100.0, -3.0, 0.0, 2.15);
+    let r = shield
+        .filter(own.velocity_over_ground, &own, &vcs, &[exact, spread], &[], &[])
+        .unwrap();
+    let k = (-2.0 * 0.01f64.ln()).sqrt();
+    assert_eq!(shield.inflations().len(), 2);
+    assert_eq!(shield.inflations()[0], 0.0);
+    assert!((shield.inflations()[1] - 3.0 * k).abs() < 1e-9);
+    assert_eq!(r.max_inflation, shield.inflations()[1]);
+}
