@@ -461,3 +461,45 @@ fn bad_names_and_params_are_named() {
     );
     assert!(serde_json::from_str::<FamilyParams>(r#"{"ships": 3}"#).is_err());
 }
+
+#[test]
+fn rogue_behaviour_draws_a_seeded_moment_in_the_first_quarter() {
+    let p = FamilyParams {
+        behaviour: TargetBehaviour::Rogue,
+        n_ships: 50,
+        ..FamilyParams::default()
+    };
+    for family in [Family::HeadOn, Family::MultiShip, Family::Harbour] {
+        for seed in 0..20 {
+            let s = generate(family, seed, &p).unwrap();
+            let plain = generate(
+                family,
+                seed,
+                &FamilyParams {
+                    n_ships: 50,
+                    ..FamilyParams::default()
+                },
+            )
+            .unwrap();
+            let mut moments = Vec::new();
+            for (t, base) in s.targets.iter().zip(&plain.targets) {
+                assert_eq!(t.ship, base.ship, "the geometry is the seed's");
+                match (&t.behaviour, &base.behaviour) {
+                    (Behaviour::Rogue { turn_at }, Behaviour::ConstantVelocity) => {
+                        let f = turn_at / s.time_limit;
+                        assert!((0.05..=0.25).contains(&f), "{f}");
+                        moments.push(*turn_at);
+                    }
+                    (a, b) => assert_eq!(a, b, "only moving targets turn rogue"),
+                }
+            }
+            assert!(!moments.is_empty());
+            assert_eq!(generate(family, seed, &p).unwrap(), s, "reproducible");
+        }
+    }
+    // A moment out of its domain is named.
+    let mut s = generate(Family::HeadOn, 1, &p).unwrap();
+    s.targets[0].behaviour = Behaviour::Rogue { turn_at: -1.0 };
+    let e = s.validate().unwrap_err();
+    assert_eq!(e.path, "targets[0].behaviour.turn_at");
+}

@@ -225,7 +225,7 @@ impl From<SimError> for EnvError {
 }
 
 /// Codes of [`EnvState::ship_role`], by index.
-pub const SHIP_ROLE_NAMES: [&str; 7] = [
+pub const SHIP_ROLE_NAMES: [&str; 8] = [
     "own",
     "constant_velocity",
     "waypoints",
@@ -233,6 +233,7 @@ pub const SHIP_ROLE_NAMES: [&str; 7] = [
     "ignore",
     "wrong_way",
     "anchored",
+    "rogue",
 ];
 
 fn role_code(role: ShipRole) -> u8 {
@@ -245,6 +246,7 @@ fn role_code(role: ShipRole) -> u8 {
             BehaviourKind::Ignore => 4,
             BehaviourKind::WrongWay => 5,
             BehaviourKind::Anchored => 6,
+            BehaviourKind::Rogue => 7,
         },
     }
 }

@@ -271,6 +271,12 @@ pub enum Behaviour {
     },
     /// Stationary (speed forced to zero).
     Anchored,
+    /// Holds course and speed, then at `turn_at` turns once onto a collision course with own
+    /// ship (within its turn limits) and holds that.
+    Rogue {
+        /// When it turns (s from the start).
+        turn_at: f64,
+    },
 }
 
 /// Why a scenario was rejected: a field path and a reason, or a parse failure.

@@ -164,6 +164,11 @@ impl Behaviour {
             Behaviour::ConstantVelocity | Behaviour::Anchored | Behaviour::NonCompliant { .. } => {
                 Ok(())
             }
+            Behaviour::Rogue { turn_at } => check(
+                || format!("{path}.turn_at"),
+                turn_at.is_finite() && *turn_at >= 0.0 && *turn_at <= MAX_DURATION,
+                "must be finite, >= 0 and at most 1e6 s",
+            ),
             Behaviour::Waypoints {
                 waypoints,
                 speed,

@@ -37,6 +37,8 @@
 //! - `non_compliant: wrong_way`: as `colreg`, but the side constraint is mirrored, so it turns to
 //!   port when it should give way, and it never acts as the stand-on ship.
 //! - `anchored`: speed zero, does not move (the anchor holds it against the current).
+//! - `rogue`: holds course and speed, then turns once onto a collision course with own ship
+//!   ([`rogue`]).
 //!
 //! Neighbours are own ship and every other target, seen as they truly are (targets have no
 //! sensor model); new neighbours are found through the world's spatial index within
@@ -45,6 +47,7 @@
 //! Uses `scenario` (the behaviour schema), `sea` (obstacles, the grid), `colreg`, `vessel` and
 //! the shared files; `world` steps the traffic, nothing here uses `world`.
 
+pub mod rogue;
 mod route;
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, PI};
@@ -60,6 +63,7 @@ use crate::scenario::{Behaviour, NonCompliance};
 use crate::sea::obstacles::{ObstacleDisc, Obstacles};
 use crate::sea::spatial::HashGrid;
 use crate::vessel::{Command, VesselPreset, VesselState};
+use rogue::Rogue;
 use route::{Route, crab, los_course, rotate};
 
 /// Most neighbours one target holds an encounter role with at the same time.
@@ -122,6 +126,8 @@ pub enum BehaviourKind {
     WrongWay,
     /// Stationary.
     Anchored,
+    /// Turns onto a collision course with own ship at its moment.
+    Rogue,
 }
 
 impl BehaviourKind {
@@ -134,6 +140,7 @@ impl BehaviourKind {
             BehaviourKind::Ignore => "ignore",
             BehaviourKind::WrongWay => "wrong_way",
             BehaviourKind::Anchored => "anchored",
+            BehaviourKind::Rogue => "rogue",
         }
     }
 }
@@ -162,6 +169,8 @@ pub struct Agent {
     n_engaged: usize,
     /// Heading of the avoidance manoeuvre under way.
     avoiding: Option<f64>,
+    /// A rogue's moment and turn.
+    rogue: Option<Rogue>,
 }
 
 impl Agent {
@@ -271,6 +280,7 @@ impl Traffic {
                 engaged: [Engagement::default(); MAX_ENGAGED],
                 n_engaged: 0,
                 avoiding: None,
+                rogue: None,
             };
             match behaviour {
                 Behaviour::ConstantVelocity => {}
@@ -304,6 +314,10 @@ impl Traffic {
                 Behaviour::Anchored => {
                     agent.kind = BehaviourKind::Anchored;
                     agent.speed = 0.0;
+                }
+                Behaviour::Rogue { turn_at } => {
+                    agent.kind = BehaviourKind::Rogue;
+                    agent.rogue = Some(Rogue::new(*turn_at));
                 }
             }
             agents.push(agent);
@@ -413,6 +427,11 @@ impl Traffic {
                 };
             }
             BehaviourKind::Colreg | BehaviourKind::WrongWay => {}
+            BehaviourKind::Rogue => {
+                return agent.rogue.as_mut().map_or(reference, |r| {
+                    r.decide(&my, &ships[0], agent.speed, drift, reference, cx.dt)
+                });
+            }
             _ => return reference,
         }
 

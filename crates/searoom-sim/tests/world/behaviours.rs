@@ -232,3 +232,65 @@ fn ignoring_target_holds_course_into_a_collision_named_by_id() {
     assert_eq!(other, OtherBody::Target { index: 0, id: 42 });
     assert!((95..=100).contains(&k), "at step {k}");
 }
+
+#[test]
+fn rogue_target_turns_towards_own_ship_at_its_moment_within_its_turn_limit() {
+    // Westbound 400 m north-east of own ship, on a course that passes well clear: at 20 s it
+    // turns onto a collision course with own ship, which holds north, and they collide.
+    let sc = scenario(
+        vec![target(
+            [400.0, 500.0],
+            WEST + deg(30.0),
+            3.0,
+            Behaviour::Rogue { turn_at: 20.0 },
+        )],
+        vec![],
+    );
+    let preset = VesselPreset::usv();
+    let run_once = || {
+        let mut w = World::new(&sc, 3).unwrap();
+        let mut headings = Vec::new();
+        let mut hit = None;
+        for k in 1..=400 {
+            let collided = w.step(HOLD_NORTH).collided();
+            let t = &w.targets()[0];
+            assert!(
+                t.state.yaw_rate.abs() <= preset.yaw_rate_max * (1.0 + 1e-9),
+                "within the rate-of-turn limit"
+            );
+            headings.push(t.state.heading);
+            if collided {
+                hit = Some(k);
+                break;
+            }
+        }
+        (headings, hit)
+    };
+    let (headings, hit) = run_once();
+    // Course held to the moment (20 decisions: steps 1-20), then the turn.
+    for h in &headings[..20] {
+        assert!((h - (WEST + deg(30.0))).abs() < 1e-12);
+    }
+    assert!(
+        (headings[20] - headings[19]).abs() > deg(1.0),
+        "turns at once"
+    );
+    assert!(hit.is_some(), "a collision course with a ship holding hers");
+    // Seeded moment and turn: the same run again, bit for bit.
+    let (again, hit_again) = run_once();
+    assert_eq!(hit, hit_again);
+    assert!(
+        headings
+            .iter()
+            .zip(&again)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+    assert_eq!(
+        w_kind(&sc),
+        searoom_sim::ShipRole::Target(searoom_sim::BehaviourKind::Rogue)
+    );
+}
+
+fn w_kind(sc: &searoom_sim::Scenario) -> searoom_sim::ShipRole {
+    World::new(sc, 0).unwrap().targets()[0].role
+}

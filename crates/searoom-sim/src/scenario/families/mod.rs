@@ -79,7 +79,8 @@
 //! - `behaviour` of the moving targets: constant velocity (default, so the shield's guarantee
 //!   can be checked against it), COLREG-compliant (HIVO), or a mixture per target of 40 %
 //!   constant velocity, 40 % COLREG-compliant, 10 % ignoring own ship, 10 % turning the wrong
-//!   way. Anchored ships stay anchored.
+//!   way, or rogue (each turns once onto a collision course with own ship at a seeded moment,
+//!   [`TargetBehaviour::Rogue`]). Anchored ships stay anchored.
 //!
 //! Large ships use thresholds of their scale: `t_max` 1800 s, `d_min` 0.5 NM, release after
 //! 60 s clear or beyond 5 NM, and a 5 s decision interval.
@@ -206,6 +207,11 @@ pub enum TargetBehaviour {
     /// Per target: 40 % constant velocity, 40 % COLREG-compliant, 10 % ignoring own ship,
     /// 10 % turning the wrong way.
     Mixed,
+    /// Rogue: holds course and speed, then turns onto a collision course with own ship at a
+    /// moment drawn per target, uniform in the first quarter of the time limit past its
+    /// first twentieth (for the encounter families, between a fifth of the meeting time and
+    /// the meeting time).
+    Rogue,
 }
 
 /// Generator parameters; every field has a default.
@@ -312,7 +318,7 @@ pub fn generate(
     let mut behaviour_rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5851_f42d_4c95_7f2d);
     for t in &mut layout.targets {
         if t.behaviour == Behaviour::ConstantVelocity {
-            t.behaviour = pick_behaviour(params.behaviour, &mut behaviour_rng);
+            t.behaviour = pick_behaviour(params.behaviour, layout.time_limit, &mut behaviour_rng);
         }
     }
     let (disturbances, sensor) = if params.rough {
@@ -391,7 +397,11 @@ fn mixed(seed: u64, params: &FamilyParams) -> Result<Scenario, ScenarioError> {
     Ok(s)
 }
 
-fn pick_behaviour(kind: TargetBehaviour, rng: &mut Xoshiro256PlusPlus) -> Behaviour {
+fn pick_behaviour(
+    kind: TargetBehaviour,
+    time_limit: f64,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Behaviour {
     let colreg = Behaviour::Colreg {
         cone: AvoidanceCone::Hivo,
         horizon: None,
@@ -400,6 +410,9 @@ fn pick_behaviour(kind: TargetBehaviour, rng: &mut Xoshiro256PlusPlus) -> Behavi
     match kind {
         TargetBehaviour::ConstantVelocity => Behaviour::ConstantVelocity,
         TargetBehaviour::Colreg => colreg,
+        TargetBehaviour::Rogue => Behaviour::Rogue {
+            turn_at: rng.random_range(0.05..=0.25) * time_limit,
+        },
         TargetBehaviour::Mixed => {
             let u: f64 = rng.random();
             if u < 0.4 {
