@@ -104,6 +104,10 @@ impl VelocityFilter for Shield {
 
     fn filter(&mut self, input: &FilterInput<'_>) -> Result<FilterReport, SimError> {
         self.set_bounds(input.world.bounds().map(|b| (b.min, b.max)));
+        if self.config().path_margin {
+            let margin = input.world.own_reach()?.path_deviation_bound();
+            self.set_path_margin(margin)?;
+        }
         let own = OwnKinematics {
             position: input.position,
             velocity_over_ground: input.velocity,

@@ -156,7 +156,11 @@ impl Shield {
                     &c.covariance,
                 )?;
                 self.inflations[i] = bound;
-                r
+                if self.path_margin > 0.0 {
+                    r + self.path_margin
+                } else {
+                    r
+                }
             } else {
                 0.0
             };
@@ -236,7 +240,10 @@ impl Shield {
         for s in statics {
             let p = s.center - own.position;
             in_range.cones += 1;
-            let r = self.inflated_radius(own.radius + s.radius, p, v_r, 0.0)?;
+            let mut r = self.inflated_radius(own.radius + s.radius, p, v_r, 0.0)?;
+            if self.path_margin > 0.0 {
+                r += self.path_margin;
+            }
             if may_reach(ConeKind::Vo, p, Vec2::zeros(), r) {
                 push(&mut self.obstacles, ConeKind::Vo, p, Vec2::zeros(), r)?;
             }

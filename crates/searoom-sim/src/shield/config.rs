@@ -145,6 +145,11 @@ pub struct ShieldConfig {
     /// ahead. The shield decides again every step on refined tracks, so the spread that counts
     /// is the one own ship could not react to.
     pub tracked_lookahead: f64,
+    /// Whether each cone's radius also takes the distance own ship's path can stray over the
+    /// interval from the straight line at the executed velocity, the turn and speed change
+    /// under way included ([`crate::vessel::reach::ReachableSet::path_deviation_bound`], set
+    /// by the environment each step with [`super::Shield::set_path_margin`]). Default false.
+    pub path_margin: bool,
     /// Distance factor `k_df` of eq. 7 (adaptive inflation; at most [`MAX_FACTOR`]; default 1).
     pub adaptive_k_df: f64,
     /// Time factor `k_tf` of eq. 7 (adaptive inflation; at most [`MAX_FACTOR`]; default 1).
@@ -172,6 +177,7 @@ impl Default for ShieldConfig {
             obstacle_accel_max: 0.5,
             tracked_confidence: 0.99,
             tracked_lookahead: 10.0,
+            path_margin: false,
             adaptive_k_df: 1.0,
             adaptive_k_tf: 1.0,
             colreg: true,

@@ -132,6 +132,8 @@ pub struct Shield {
     inflations: Vec<f64>,
     /// [`ShieldConfig::tracked_factor`], worked out once.
     tracked_factor: f64,
+    /// This step's path margin ([`ShieldConfig::path_margin`], m; 0 when off).
+    path_margin: f64,
 }
 
 /// Whether every input of a filter is valid, in one pass without a `Result` per value (the
@@ -228,6 +230,7 @@ impl Shield {
             pass_inflation: true,
             inflations: Vec::with_capacity(n_obstacles),
             tracked_factor: config.tracked_factor(),
+            path_margin: 0.0,
         })
     }
 
@@ -235,6 +238,21 @@ impl Shield {
     /// setting, near an edge velocities out of it are ruled out like a wrong passing side.
     pub fn set_bounds(&mut self, bounds: Option<([f64; 2], [f64; 2])>) {
         self.bounds = bounds;
+    }
+
+    /// The distance own ship's path may stray this interval from the straight line at the
+    /// executed velocity (m, finite and `>= 0`), added to every cone's radius when
+    /// [`ShieldConfig::path_margin`] is on (ignored otherwise).
+    pub fn set_path_margin(&mut self, margin: f64) -> Result<()> {
+        within(
+            "path_margin",
+            margin,
+            0.0,
+            MAX_MAGNITUDE,
+            "must be finite, >= 0 and at most 1e12 m",
+        )?;
+        self.path_margin = if self.config.path_margin { margin } else { 0.0 };
+        Ok(())
     }
 
     /// Forgets the stand-on hold and the encounters in progress; call at the start of an

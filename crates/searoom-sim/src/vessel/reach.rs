@@ -271,6 +271,60 @@ impl ReachableSet {
     }
 }
 
+impl ReachableSet {
+    /// How far the path of the interval can stray from the straight line the cones assume
+    /// (m): the largest `|∫_0^t (v(τ) - v(T)) dτ|` over `t` in the interval, `v` the velocity
+    /// through the water the plan gives and `v(T)` the one it ends at (the drift adds to both
+    /// and cancels), over the plans to the reachable set's corners (slowest and fastest speed,
+    /// each heading edge and the middle) and to holding the present command. A vessel that
+    /// ends the interval at `v(T)` is then within this distance of `p0 + v(T) t` at every
+    /// time, during the interval and after it: the turn and speed change already under way
+    /// included.
+    pub fn path_deviation_bound(&self) -> f64 {
+        let mid = 0.5 * (self.delta_lo + self.delta_hi);
+        let mut worst = 0.0f64;
+        for speed in [self.speed_lo, self.speed_hi, self.speed0] {
+            for delta in [self.delta_lo, mid, self.delta_hi, self.yaw_rate0 * self.dt] {
+                let plan = self.plan(&Command {
+                    speed,
+                    heading: self.heading0 + delta,
+                });
+                worst = worst.max(plan.deviation_from_chord(self.heading0));
+            }
+        }
+        worst
+    }
+}
+
+impl Plan {
+    /// The largest distance between the plan's path and the straight line at its end
+    /// velocity through the water from the same start, over the interval (m; the midpoint
+    /// rule on 16 steps per half, the heading in closed form).
+    pub fn deviation_from_chord(&self, heading0: f64) -> f64 {
+        const STEPS: usize = 16;
+        let h = 0.5 * self.dt;
+        let [r0, r1, r2] = self.yaw_rates;
+        let heading_at = |t: f64| {
+            if t <= h {
+                heading0 + r0 * t + (r1 - r0) * t * t / (2.0 * h)
+            } else {
+                let s = t - h;
+                heading0 + 0.5 * h * (r0 + r1) + r1 * s + (r2 - r1) * s * s / (2.0 * h)
+            }
+        };
+        let end = crate::angle::unit(heading_at(self.dt)) * self.speed_target;
+        let step = self.dt / (2 * STEPS) as f64;
+        let (mut e, mut worst) = (Vec2::zeros(), 0.0f64);
+        for k in 0..2 * STEPS {
+            let t = (k as f64 + 0.5) * step;
+            let (speed, _) = self.speed_reference(t);
+            e += (crate::angle::unit(heading_at(t)) * speed - end) * step;
+            worst = worst.max(e.norm());
+        }
+        worst
+    }
+}
+
 /// The VCS of a vessel for one decision interval `dt`, over ground under `drift` (current plus
 /// leeway; zero for velocities through the water): every velocity it admits is reached at the
 /// end of the interval by [`crate::advance`] with the matching [`Command`].
@@ -441,6 +495,40 @@ mod tests {
             let scale = r.c_r + r.c_d;
             proptest::prop_assert!((lo - want_lo).abs() <= 1e-9 * scale, "lo {lo} vs {want_lo}");
             proptest::prop_assert!((hi - want_hi).abs() <= 1e-9 * scale, "hi {hi} vs {want_hi}");
+        }
+    }
+
+    #[test]
+    fn path_deviation_is_zero_when_steady_and_bounds_the_executed_path() {
+        let p = VesselPreset::usv();
+        let steady = VesselState::new(Vec2::zeros(), 0.3, 3.0);
+        let r = ReachableSet::new(&p, &steady, 1.0).unwrap();
+        let hold = r.plan(&Command::hold(&steady));
+        assert!(hold.deviation_from_chord(steady.heading) < 1e-12);
+        // A speed ramp alone: half the speed change times the interval, at the end.
+        let faster = r.plan(&Command {
+            speed: 3.5,
+            heading: 0.3,
+        });
+        assert!((faster.deviation_from_chord(0.3) - 0.25).abs() < 1e-9);
+        // Turning hard at the start: the bound covers the path the dynamics integrate.
+        let mut turning = steady;
+        turning.yaw_rate = p.yaw_rate_max;
+        let r = ReachableSet::new(&p, &turning, 1.0).unwrap();
+        let bound = r.path_deviation_bound();
+        assert!(bound > 0.1 && bound < 3.0, "{bound}");
+        let (lo, hi) = r.heading_change_range();
+        for (speed, delta) in [(2.5, lo), (3.5, hi), (3.0, 0.5 * (lo + hi))] {
+            let command = Command {
+                speed,
+                heading: turning.heading + delta,
+            };
+            let plan = r.plan(&command);
+            // The dynamics' end position against the straight line at the end velocity.
+            let end = crate::vessel::dynamics::execute(&p, &turning, &plan, Vec2::zeros());
+            let miss = (end.position - end.velocity_through_water() * 1.0).norm();
+            assert!(miss > 1e-3, "the turn under way bends the path");
+            assert!(miss <= bound + 1e-6, "end miss {miss} > {bound}");
         }
     }
 

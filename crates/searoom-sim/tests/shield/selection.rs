@@ -418,11 +418,50 @@ fn the_report_gives_the_tracked_bound_per_contact() {
     };
     let exact = contact(200.0, 100.0, -3.0, 0.0, 2.15);
     let r = shield
-        .filter(own.velocity_over_ground, &own, &vcs, &[exact, spread], &[], &[])
+        .filter(
+            own.velocity_over_ground,
+            &own,
+            &vcs,
+            &[exact, spread],
+            &[],
+            &[],
+        )
         .unwrap();
     let k = (-2.0 * 0.01f64.ln()).sqrt();
     assert_eq!(shield.inflations().len(), 2);
     assert_eq!(shield.inflations()[0], 0.0);
     assert!((shield.inflations()[1] - 3.0 * k).abs() < 1e-9);
     assert_eq!(r.max_inflation, shield.inflations()[1]);
+}
+
+#[test]
+fn the_path_margin_widens_every_cone_only_when_switched_on() {
+    let (own, vcs) = own_usv();
+    let target = contact(0.0, 200.0, 0.0, -3.0, 2.15);
+    let correction = |on: bool, margin: f64| {
+        let mut shield = Shield::new(ShieldConfig {
+            path_margin: on,
+            colreg: false,
+            ..ShieldConfig::default()
+        })
+        .unwrap();
+        shield.set_path_margin(margin).unwrap();
+        shield
+            .filter(own.velocity_over_ground, &own, &vcs, &[target], &[], &[])
+            .unwrap()
+            .correction
+    };
+    let base = correction(false, 0.0);
+    assert!(base > 0.0);
+    assert_eq!(correction(false, 5.0), base, "off: the margin is ignored");
+    assert_eq!(correction(true, 0.0), base);
+    assert!(
+        correction(true, 5.0) > base,
+        "on: a wider cone, a larger correction"
+    );
+    let mut shield = Shield::new(ShieldConfig::default()).unwrap();
+    match shield.set_path_margin(-1.0) {
+        Err(searoom_sim::SimError::Invalid { field, .. }) => assert_eq!(field, "path_margin"),
+        other => panic!("{other:?}"),
+    }
 }
