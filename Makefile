@@ -11,7 +11,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 # One interpreter for every cargo invocation, so pyo3 is not rebuilt between them.
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test build deps rust-check py-check wheel-check bench bench-env bench-render bench-vector fmt clean
+.PHONY: all demo test build deps rust-check py-check wheel-check bench bench-env bench-render bench-vector soak fmt clean
 
 all: test
 
@@ -84,6 +84,13 @@ bench-vector: build
 
 bench-render: build
 	taskset -c 1 $(PY) benchmarks/bench_render.py --frames 2000
+
+# The shield's soak (docs/safety.md): SOAK_EPISODES seeded random-policy episodes per family
+# and shield through the native batch, with 95 % Wilson intervals. A script, never a test.
+SOAK_EPISODES ?= 100000
+SOAK_ARGS ?=
+soak:
+	cargo run --release -p searoom-sim --example soak -- $(SOAK_EPISODES) $(SOAK_ARGS)
 
 fmt: deps
 	cargo fmt --all
