@@ -525,3 +525,21 @@ def test_pickle_keeps_the_arguments_as_given(tmp_path):
     assert state["_ezpickle_kwargs"]["reward_weights"] == {"goal": 2.0}
     clone = pickle.loads(pickle.dumps(env))
     np.testing.assert_array_equal(clone.reset(seed=4)[0], env.reset(seed=4)[0])
+
+
+def test_tracked_inflation_and_rogue_traffic_reach_the_simulation():
+    # Exact sensing: the tracked bound is zero, so the shield acts as with d_safe.
+    exact = shield_steps(inflation="tracked")
+    assert [s["correction"] for s in exact] == [
+        s["correction"] for s in shield_steps(inflation="d_safe")
+    ]
+    rough = gym.make(
+        "searoom/HeadOn-v0",
+        family_params={"rough": True, "behaviour": "rogue"},
+        inflation="tracked",
+        shield_config={"tracked_confidence": 0.9, "tracked_lookahead": 5.0},
+    ).unwrapped
+    steps = rollout(rough, seed=1, n_steps=50)
+    assert len(steps) > 1
+    with pytest.raises(InvalidArgumentError, match="tracked_confidence"):
+        gym.make("searoom/HeadOn-v0", shield_config={"tracked_confidence": 1.0}).reset(seed=0)
