@@ -9,8 +9,9 @@
 //! suites (default all):
 //! - `exact`: the canonical families (exact sensing, constant-velocity traffic), `vo`
 //!   shield (the mode of the guarantee), random policy;
-//! - `rough`: every `_rough` family, the default `hivo` shield with `d_safe` and with
-//!   `tracked`, random policy;
+//! - `rough`: every `_rough` family, the default `hivo` shield with `d_safe` on the raw
+//!   detections (as before contact tracking), with `d_safe` on the tracks (the default) and
+//!   with `tracked`, random policy;
 //! - `traffic`: `mixed` with rogue and with COLREG-reactive targets, exact and rough, the
 //!   default shield against none, random policy;
 //! - `goal`: the `vo` planner (the goal command through the `hivo` shield with the COLREG
@@ -27,8 +28,8 @@ use std::time::Instant;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
 use searoom_sim::{
-    Action, Autoreset, Batch, EnvConfig, FAMILIES, FamilyParams, Inflation, ManoeuvreConfig,
-    ScenarioSource, ShieldConfig, ShieldMode, TargetBehaviour,
+    Action, Autoreset, Batch, Env, EnvConfig, FAMILIES, FamilyParams, Inflation, ManoeuvreConfig,
+    ScenarioSource, Shield, ShieldConfig, ShieldMode, TargetBehaviour, generate_by_name,
 };
 
 /// Own-ship observation entries the goal command reads (see the observation's feature table).
@@ -50,6 +51,10 @@ struct Row {
     params: FamilyParams,
     shield: ShieldConfig,
     policy: Policy,
+    /// The sensor's raw detections rather than tracks (as before contact tracking): one
+    /// environment outside the batch, episodes of seeds `0..`, since the batch's source
+    /// generates the scenarios itself.
+    raw: bool,
 }
 
 #[derive(Default)]
@@ -110,7 +115,59 @@ fn goal_action(obs: &[f32]) -> [f64; 2] {
     [1.0, ((bearing - mid) / half).clamp(-1.0, 1.0)]
 }
 
+fn run_raw(row: &Row, episodes: u64) -> Tally {
+    let shield = Shield::new(row.shield).expect("valid shield");
+    let mut env = Env::new(EnvConfig::default(), shield).expect("valid env");
+    let mut obs = vec![0.0f32; env.observation_len()];
+    let mut tally = Tally::default();
+    let mut policy = Xoshiro256PlusPlus::seed_from_u64(0x5EA5_0A4B);
+    for seed in 0..episodes {
+        let mut scenario = generate_by_name(&row.family, seed, &row.params).expect("known family");
+        scenario.sensor.tracking = None;
+        env.reset(&scenario, seed, &mut obs).expect("reset");
+        let mut e = Episode::default();
+        loop {
+            let a = match row.policy {
+                Policy::Random => [
+                    policy.random_range(-1.0..=1.0),
+                    policy.random_range(-1.0..=1.0),
+                ],
+                Policy::Goal => goal_action(&obs),
+            };
+            let o = env.step(Action::Continuous(a), &mut obs).expect("step");
+            e.steps += 1;
+            e.collided |= o.events.collision;
+            e.near_miss |= o.events.near_miss;
+            if o.filter.infeasible {
+                e.infeasible = true;
+                e.infeasible_steps += 1;
+            }
+            if o.terminated || o.truncated {
+                tally.add(&e, o.events.goal_reached);
+                break;
+            }
+        }
+    }
+    tally
+}
+
+impl Tally {
+    fn add(&mut self, e: &Episode, goal: bool) {
+        self.episodes += 1;
+        self.collisions += u64::from(e.collided);
+        self.collisions_feasible += u64::from(e.collided && !e.infeasible);
+        self.infeasible_episodes += u64::from(e.infeasible);
+        self.steps += e.steps;
+        self.infeasible_steps += e.infeasible_steps;
+        self.near_miss_episodes += u64::from(e.near_miss);
+        self.goals += u64::from(goal);
+    }
+}
+
 fn run(row: &Row, episodes: u64, envs: usize, threads: usize) -> Tally {
+    if row.raw {
+        return run_raw(row, episodes);
+    }
     let envs = envs.min(episodes.max(1) as usize);
     let source = ScenarioSource::parse(&row.family, &row.params).expect("known family");
     let mut batch = Batch::new(
@@ -163,14 +220,7 @@ fn run(row: &Row, episodes: u64, envs: usize, threads: usize) -> Tally {
                 continue;
             }
             done[i] += 1;
-            tally.episodes += 1;
-            tally.collisions += u64::from(e.collided);
-            tally.collisions_feasible += u64::from(e.collided && !e.infeasible);
-            tally.infeasible_episodes += u64::from(e.infeasible);
-            tally.steps += e.steps;
-            tally.infeasible_steps += e.infeasible_steps;
-            tally.near_miss_episodes += u64::from(e.near_miss);
-            tally.goals += u64::from(o.events.goal_reached);
+            tally.add(&e, o.events.goal_reached);
         }
     }
     tally
@@ -201,11 +251,20 @@ fn rows(suite: &str, tune: &ShieldConfig) -> Vec<Row> {
                     params: plain.clone(),
                     shield: shield(ShieldMode::Vo, Inflation::DSafe),
                     policy: Policy::Random,
+                    raw: false,
                 });
             }
         }
         "rough" => {
             for f in FAMILIES {
+                out.push(Row {
+                    label: format!("{f}_rough · hivo, d_safe, raw detections"),
+                    family: format!("{f}_rough"),
+                    params: plain.clone(),
+                    shield: shield(ShieldMode::Hivo, Inflation::DSafe),
+                    policy: Policy::Random,
+                    raw: true,
+                });
                 for (name, inflation) in inflations {
                     out.push(Row {
                         label: format!("{f}_rough · hivo, {name}"),
@@ -213,6 +272,7 @@ fn rows(suite: &str, tune: &ShieldConfig) -> Vec<Row> {
                         params: plain.clone(),
                         shield: shield(ShieldMode::Hivo, inflation),
                         policy: Policy::Random,
+                        raw: false,
                     });
                 }
             }
@@ -239,6 +299,7 @@ fn rows(suite: &str, tune: &ShieldConfig) -> Vec<Row> {
                             params: params(behaviour),
                             shield: s,
                             policy: Policy::Random,
+                            raw: false,
                         });
                     }
                 }
@@ -256,6 +317,7 @@ fn rows(suite: &str, tune: &ShieldConfig) -> Vec<Row> {
                             ..shield(ShieldMode::Hivo, inflation)
                         },
                         policy: Policy::Goal,
+                        raw: false,
                     });
                 }
             }
