@@ -40,10 +40,10 @@ pub struct TrackConfig {
     /// 20 degrees/s changes its velocity by about 1 m/s^2) while it still halves the rough
     /// sensor's position noise.
     pub process_noise: f64,
-    /// How long a track coasts on its prediction without a detection before it is deleted (s,
-    /// at most 1e6). Default 5: five misses in a row at the rough sensor's 5 % dropout happen
-    /// about once in three million contact-steps, while a ship that leaves the range is gone
-    /// soon enough.
+    /// How long a track coasts on its prediction without a detection; one that has coasted
+    /// longer is deleted (s, at most 1e6). Default 5: at a 1 s interval that takes six misses
+    /// in a row, about once in 64 million contact-steps at the rough sensor's 5 % dropout,
+    /// while a ship that leaves the range is gone soon enough.
     pub coast_time: f64,
 }
 
