@@ -1,6 +1,7 @@
 //! Collision rates of a random policy under the VO shield with the rough sensor (noise, range
-//! limit, dropout) and disturbances, for each inflation rule: what the margin buys when the
-//! shield reasons on noisy contacts while collisions are checked on the truth.
+//! limit, dropout, the contacts tracked) and disturbances, for each inflation rule: what the
+//! margin buys when the shield reasons on noisy tracks while collisions are checked on the
+//! truth.
 //!
 //! `cargo run --release -p searoom-sim --example noise_inflation [EPISODES]` prints a Markdown
 //! table (default 200 episodes per family and rule).
@@ -53,8 +54,10 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(200);
     println!("Random policy, rough sensor and disturbances, {episodes} episodes per cell.\n");
-    println!("| family | unshielded | vo, no inflation | vo, d_safe | vo, adaptive |");
-    println!("|---|---|---|---|---|");
+    println!(
+        "| family | unshielded | vo, no inflation | vo, d_safe | vo, adaptive | vo, tracked |"
+    );
+    println!("|---|---|---|---|---|---|");
     for family in FAMILIES {
         let rough = format!("{family}_rough");
         let cell = |mode, inflation| {
@@ -62,11 +65,12 @@ fn main() {
             format!("{:.1} %", 100.0 * n as f64 / episodes as f64)
         };
         println!(
-            "| {rough} | {} | {} | {} | {} |",
+            "| {rough} | {} | {} | {} | {} | {} |",
             cell(ShieldMode::Off, Inflation::DSafe),
             cell(ShieldMode::Vo, Inflation::None),
             cell(ShieldMode::Vo, Inflation::DSafe),
             cell(ShieldMode::Vo, Inflation::Adaptive),
+            cell(ShieldMode::Vo, Inflation::Tracked),
         );
     }
 }
