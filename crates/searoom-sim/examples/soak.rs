@@ -3,8 +3,8 @@
 //! infeasible step, the infeasible-step rate, near misses and goals reached.
 //!
 //! `cargo run --release -p searoom-sim --example soak -- [EPISODES=2000] [SUITE...]
-//! [--envs 256] [--threads 2] [--only FAMILY,...] [--confidence 0.99] [--lookahead 10]
-//! [--path-margin]`
+//! [--envs 256] [--threads 2] [--only FAMILY,...] [--skip WORD,...] [--confidence 0.99]
+//! [--lookahead 10] [--path-margin]` (`--skip` leaves out the rows whose label holds a word)
 //! prints a Markdown table, one row per family and shield; the
 //! suites (default all):
 //! - `exact`: the canonical families (exact sensing, constant-velocity traffic), `vo`
@@ -15,7 +15,8 @@
 //! - `traffic`: `mixed` with rogue and with COLREG-reactive targets, exact and rough, the
 //!   default shield against none, random policy;
 //! - `goal`: the `vo` planner (the goal command through the `hivo` shield with the COLREG
-//!   manoeuvre setting) on every `_rough` family with `d_safe` and with `tracked`.
+//!   manoeuvre setting) on every `_rough` family with `d_safe` on the raw detections, with
+//!   `d_safe` and with `tracked`.
 //!
 //! Each environment of the batch counts its first `EPISODES / envs` episodes (the first
 //! environments one more for the remainder), so short episodes (collisions) are not
@@ -52,8 +53,8 @@ struct Row {
     shield: ShieldConfig,
     policy: Policy,
     /// The sensor's raw detections rather than tracks (as before contact tracking): one
-    /// environment outside the batch, episodes of seeds `0..`, since the batch's source
-    /// generates the scenarios itself.
+    /// environment outside the batch, episodes of seeds `0..` (the batch's source generates
+    /// its scenarios itself).
     raw: bool,
 }
 
@@ -307,6 +308,17 @@ fn rows(suite: &str, tune: &ShieldConfig) -> Vec<Row> {
         }
         "goal" => {
             for f in FAMILIES {
+                out.push(Row {
+                    label: format!("{f}_rough · vo planner, d_safe, raw detections"),
+                    family: format!("{f}_rough"),
+                    params: plain.clone(),
+                    shield: ShieldConfig {
+                        colreg_manoeuvre: Some(ManoeuvreConfig::default()),
+                        ..shield(ShieldMode::Hivo, Inflation::DSafe)
+                    },
+                    policy: Policy::Goal,
+                    raw: true,
+                });
                 for (name, inflation) in inflations {
                     out.push(Row {
                         label: format!("{f}_rough · vo planner, {name}"),
@@ -331,6 +343,7 @@ fn main() {
     let mut episodes = 2000u64;
     let (mut envs, mut threads) = (256usize, 2usize);
     let mut only: Option<String> = None;
+    let mut skip: Option<String> = None;
     let mut suites = Vec::new();
     let mut tune = ShieldConfig::default();
     let mut args = std::env::args().skip(1);
@@ -348,6 +361,9 @@ fn main() {
             "--path-margin" => tune.path_margin = true,
             "--only" => {
                 only = args.next();
+            }
+            "--skip" => {
+                skip = args.next();
             }
             _ => match a.parse() {
                 Ok(n) => episodes = n,
@@ -378,6 +394,12 @@ fn main() {
             if only
                 .as_ref()
                 .is_some_and(|o| !o.split(',').any(|f| f == row.family))
+            {
+                continue;
+            }
+            if skip
+                .as_ref()
+                .is_some_and(|k| k.split(',').any(|w| row.label.contains(w)))
             {
                 continue;
             }
