@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release -p searoom-sim --example soak -- [EPISODES=2000] [SUITE...]
 //! [--envs 256] [--threads 2] [--only FAMILY,...] [--skip WORD,...] [--confidence 0.99]
-//! [--lookahead 10] [--path-margin]` (`--skip` leaves out the rows whose label holds a word)
+//! [--lookahead 10] [--path-margin] [--with WORD]` (`--skip` leaves out the rows whose label
+//! holds a word, `--with` keeps only those that hold it)
 //! prints a Markdown table, one row per family and shield; the
 //! suites (default all):
 //! - `exact`: the canonical families (exact sensing, constant-velocity traffic), `vo`
@@ -344,6 +345,7 @@ fn main() {
     let (mut envs, mut threads) = (256usize, 2usize);
     let mut only: Option<String> = None;
     let mut skip: Option<String> = None;
+    let mut with: Option<String> = None;
     let mut suites = Vec::new();
     let mut tune = ShieldConfig::default();
     let mut args = std::env::args().skip(1);
@@ -364,6 +366,9 @@ fn main() {
             }
             "--skip" => {
                 skip = args.next();
+            }
+            "--with" => {
+                with = args.next();
             }
             _ => match a.parse() {
                 Ok(n) => episodes = n,
@@ -400,6 +405,12 @@ fn main() {
             if skip
                 .as_ref()
                 .is_some_and(|k| k.split(',').any(|w| row.label.contains(w)))
+            {
+                continue;
+            }
+            if with
+                .as_ref()
+                .is_some_and(|w| !row.label.contains(w.as_str()))
             {
                 continue;
             }
