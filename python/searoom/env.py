@@ -39,7 +39,8 @@ class SearoomEnv(gym.Env, EzPickle):
     An unmanned surface vehicle (own ship) must reach a goal among maritime traffic and static
     obstacles while following the COLREGs. Every command of the policy passes through a
     velocity-obstacle (VO) safety shield (modes `vo`, `ivo`, `hivo` of eqs. 1-3, radius
-    inflated by `d_safe` of eq. 4 or the adaptive rule of eqs. 6-7, optional COLREG side rules
+    inflated by `d_safe` of eq. 4 plus each contact track's confidence bound, or the adaptive
+    rule of eqs. 6-7, optional COLREG side rules
     and the Rule 17 stand-on hold), which moves the commanded velocity to the nearest safe
     admissible one. The simulation (vessel dynamics, traffic behaviours, sensing, shield,
     observation and reward) runs in Rust; this class only converts.
@@ -174,8 +175,9 @@ class SearoomEnv(gym.Env, EzPickle):
     - `reward_weights`: a dict of term weights; `colreg_rewards`: thresholds of the COLREG
       terms (`clear_turn_deg`, `early_fraction`, `port_tolerance_deg`, `keep_heading_deg`,
       `keep_speed_fraction`, `stand_on_act_tcpa`).
-    - `shield_horizon=120` (s), `inflation="d_safe"` (`"adaptive"`, `"none"`, `"tracked"`:
-      `d_safe` plus a confidence bound of each contact's track, see docs/safety.md),
+    - `shield_horizon=120` (s), `inflation="tracked"` (`d_safe` plus a confidence bound of
+      each contact's track, so `d_safe` itself on exact sensing; see docs/safety.md), or
+      `"d_safe"`, `"adaptive"`, `"none"`,
       `colreg_constraints=True`; `shield_config`: any other shield field (e.g.
       `tracked_confidence`, `tracked_lookahead`).
     - `render_mode=None`: `"rgb_array"` or `"human"` (see Rendering).
@@ -242,7 +244,7 @@ class SearoomEnv(gym.Env, EzPickle):
         reward_weights: Mapping[str, float] | None = None,
         colreg_rewards: Mapping[str, Any] | None = None,
         shield_horizon: float = 120.0,
-        inflation: str = "d_safe",
+        inflation: str = "tracked",
         colreg_constraints: bool = True,
         shield_config: Mapping[str, Any] | None = None,
         render_mode: str | None = None,

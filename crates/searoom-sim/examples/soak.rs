@@ -10,11 +10,11 @@
 //! suites (default all):
 //! - `exact`: the canonical families (exact sensing, constant-velocity traffic), `vo`
 //!   shield (the mode of the guarantee), random policy;
-//! - `rough`: every `_rough` family, the default `hivo` shield with `d_safe` on the raw
-//!   detections (as before contact tracking), with `d_safe` on the tracks (the default) and
-//!   with `tracked`, random policy;
+//! - `rough`: every `_rough` family, the `hivo` shield with `d_safe` on the raw detections
+//!   (as before contact tracking), with `d_safe` on the tracks and with `tracked` (the
+//!   default), random policy;
 //! - `traffic`: `mixed` with rogue and with COLREG-reactive targets, exact and rough, the
-//!   default shield against none, random policy;
+//!   `hivo` shield (`d_safe`, and `tracked` on the rough variant) against none, random policy;
 //! - `goal`: the `vo` planner (the goal command through the `hivo` shield with the COLREG
 //!   manoeuvre setting) on every `_rough` family with `d_safe` on the raw detections, with
 //!   `d_safe` and with `tracked`.

@@ -68,8 +68,7 @@ impl ShieldMode {
 pub enum Inflation {
     /// The bare combined radius.
     None,
-    /// `d_safe` of eq. 4 with the current relative speed (default).
-    #[default]
+    /// `d_safe` of eq. 4 with the current relative speed.
     DSafe,
     /// The adaptive radius of eqs. 6-7, between `r_OR` and `d_safe`.
     Adaptive,
@@ -77,7 +76,9 @@ pub enum Inflation {
     /// contact's true position lies with probability [`ShieldConfig::tracked_confidence`] at
     /// the closest approach (present velocities, at most the horizon), from the track's
     /// position and velocity covariance grown to that time (see [`crate::vessel::track`]).
-    /// An exact contact (zero covariance) gets `d_safe` exactly.
+    /// An exact contact (zero covariance) gets `d_safe` exactly, so on exact sensing this is
+    /// `d_safe`. The default, on the soak of docs/safety.md.
+    #[default]
     Tracked,
 }
 
@@ -126,7 +127,8 @@ pub struct ShieldConfig {
     /// Time horizon of the cones (s, at most [`MAX_DURATION`], or `inf`). Default 120: a small craft at 3 m/s against ships of up to
     /// 8-9 m/s looks some 1.4 km ahead, beyond the 1.1 km stage range of public evaluators.
     pub horizon: f64,
-    /// Radius inflation (default `d_safe`: the full margin of eq. 4).
+    /// Radius inflation (default `tracked`: the full margin of eq. 4, `d_safe`, plus each
+    /// track's confidence bound; `d_safe` itself on exact contacts).
     pub inflation: Inflation,
     /// Action period `T` of eqs. 4 and 7 (s, at most [`MAX_INTERVAL`]). Default 1, the scenarios' decision interval: the
     /// margin then covers one interval of relative travel, the time own ship needs to reach a
@@ -172,7 +174,7 @@ impl Default for ShieldConfig {
         Self {
             mode: ShieldMode::Hivo,
             horizon: 120.0,
-            inflation: Inflation::DSafe,
+            inflation: Inflation::Tracked,
             action_period: 1.0,
             obstacle_accel_max: 0.5,
             tracked_confidence: 0.99,

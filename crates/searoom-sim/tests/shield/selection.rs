@@ -7,7 +7,7 @@ fn config_defaults_serde_and_validation() {
     let c = ShieldConfig::default();
     c.validate().unwrap();
     assert_eq!(c.mode, ShieldMode::Hivo);
-    assert_eq!(c.inflation, Inflation::DSafe);
+    assert_eq!(c.inflation, Inflation::Tracked);
     assert!(c.colreg);
     assert_eq!(serde_json::from_str::<ShieldConfig>("{}").unwrap(), c);
     let s = serde_json::to_string(&c).unwrap();
