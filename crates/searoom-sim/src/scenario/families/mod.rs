@@ -71,7 +71,8 @@
 //!
 //! # Variants
 //! - `rough` (or the suffix `_rough` on a family name): the same geometry (separate random
-//!   streams) with the rough sensor ([`SensorConfig::rough`]; range 12 NM for large ships), a
+//!   streams) with the rough sensor ([`SensorConfig::rough`], its contacts tracked; range 12 NM
+//!   for large ships), a
 //!   current of U[0.1, 0.5] m/s ([0.2, 1]) in a uniform direction varying sinusoidally by a
 //!   quarter of its magnitude over U[600, 1800] s, and wind of U[2, 12] m/s in a uniform
 //!   direction with gusts of 15 % of it (leeway 0.03; 0.01 for large ships). Canonical
