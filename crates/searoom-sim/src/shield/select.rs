@@ -53,6 +53,7 @@ impl Shield {
         } else {
             f64::INFINITY
         };
+        self.inflations.clear();
         self.obstacles.clear();
         self.held.clear();
         self.stand_on.clear();
@@ -71,6 +72,7 @@ impl Shield {
                 min_ttc_after: min_ttc_before,
                 cones: 0,
                 rules: 0,
+                max_inflation: 0.0,
             });
         };
 
@@ -165,6 +167,7 @@ impl Shield {
             },
             cones: in_range.cones,
             rules: self.rules.len(),
+            max_inflation: self.inflations.iter().copied().fold(0.0, f64::max),
         })
     }
 

@@ -32,6 +32,8 @@
 //!   to it when that is as clear, and once chosen it is held while it stays clear and the
 //!   avoided ship is not yet past its closest approach.
 //! - `anchored`: speed zero, does not move (the anchor holds it against the current).
+//! - `rogue`: holds course and speed, then turns once onto a collision course with own ship
+//!   ([`rogue`]).
 //!
 //! Neighbours are own ship and every other target, seen as they truly are (targets have no
 //! sensor model); new neighbours are found through the world's spatial index within
@@ -41,6 +43,7 @@
 //! the shared files; `world` steps the traffic, nothing here uses `world`.
 
 mod planner;
+pub mod rogue;
 mod route;
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4, PI};
@@ -60,6 +63,7 @@ use crate::vessel::{Command, VesselPreset, VesselState};
 pub use planner::planner_config;
 pub use planner::{MAX_PLANNED_CONTACTS, MAX_PLANNED_STATICS};
 use planner::{Planner, PlannerScratch, Situation};
+use rogue::Rogue;
 use route::{Route, crab, los_course, rotate};
 
 /// Most neighbours one target holds an encounter role with at the same time.
@@ -125,6 +129,8 @@ pub enum BehaviourKind {
     WrongWay,
     /// Stationary.
     Anchored,
+    /// Turns onto a collision course with own ship at its moment.
+    Rogue,
 }
 
 impl BehaviourKind {
@@ -137,6 +143,7 @@ impl BehaviourKind {
             BehaviourKind::Ignore => "ignore",
             BehaviourKind::WrongWay => "wrong_way",
             BehaviourKind::Anchored => "anchored",
+            BehaviourKind::Rogue => "rogue",
         }
     }
 }
@@ -167,6 +174,8 @@ pub struct Agent {
     avoiding: Option<f64>,
     /// A `colreg` target's planner (boxed: the other behaviours have none).
     planner: Option<Box<Planner>>,
+    /// A rogue's moment and turn.
+    rogue: Option<Rogue>,
 }
 
 impl Agent {
@@ -289,6 +298,7 @@ impl Traffic {
                 n_engaged: 0,
                 avoiding: None,
                 planner: None,
+                rogue: None,
             };
             match behaviour {
                 Behaviour::ConstantVelocity => {}
@@ -329,6 +339,10 @@ impl Traffic {
                 Behaviour::Anchored => {
                     agent.kind = BehaviourKind::Anchored;
                     agent.speed = 0.0;
+                }
+                Behaviour::Rogue { turn_at } => {
+                    agent.kind = BehaviourKind::Rogue;
+                    agent.rogue = Some(Rogue::new(*turn_at));
                 }
             }
             agents.push(agent);
@@ -444,6 +458,11 @@ impl Traffic {
                 };
             }
             BehaviourKind::Colreg | BehaviourKind::WrongWay => {}
+            BehaviourKind::Rogue => {
+                return agent.rogue.as_mut().map_or(reference, |r| {
+                    r.decide(&my, &ships[0], agent.speed, drift, reference, cx.dt)
+                });
+            }
             _ => return reference,
         }
         if let Some(planner) = agent.planner.as_deref_mut() {

@@ -20,6 +20,7 @@ use crate::shield::{
     StaticDisc,
 };
 use crate::vessel::reach::ReachableSet;
+use crate::vessel::track::TrackCovariance;
 use crate::vessel::{Command, VesselPreset};
 
 /// The shield a `colreg` target plans with: cone kind `cone`, horizon `horizon` (s), the
@@ -168,6 +169,8 @@ impl Planner {
                 position: c.state.position,
                 velocity: c.velocity,
                 radius: c.radius,
+                // Targets see each other as they truly are.
+                covariance: TrackCovariance::EXACT,
             });
             ids.push(j);
         }
