@@ -66,6 +66,17 @@ use planner::{Planner, PlannerScratch, Situation};
 use rogue::Rogue;
 use route::{Route, crab, los_course, rotate};
 
+/// Into `out`: the ships other than `me` within `range` of it (in the grid's order).
+fn neighbours(grid: &HashGrid, ships: &[ShipView], me: usize, range: f64, out: &mut Vec<usize>) {
+    let pos = ships[me].state.position;
+    out.clear();
+    grid.for_each_candidate(pos, range, |j| {
+        if j != me && (ships[j].state.position - pos).norm_squared() <= range * range {
+            out.push(j);
+        }
+    });
+}
+
 /// Most neighbours one target holds an encounter role with at the same time.
 pub const MAX_ENGAGED: usize = 8;
 
@@ -466,13 +477,7 @@ impl Traffic {
             _ => return reference,
         }
         if let Some(planner) = agent.planner.as_deref_mut() {
-            candidates.clear();
-            let range = cx.traffic.awareness_range;
-            grid.for_each_candidate(pos, range, |j| {
-                if j != me && (ships[j].state.position - pos).norm_squared() <= range * range {
-                    candidates.push(j);
-                }
-            });
+            neighbours(grid, ships, me, cx.traffic.awareness_range, candidates);
             let range_sq = |j: &usize| (ships[*j].state.position - pos).norm_squared();
             if candidates.len() > MAX_PLANNED_CONTACTS {
                 candidates.select_nth_unstable_by(MAX_PLANNED_CONTACTS, |a, b| {
@@ -523,13 +528,7 @@ impl Traffic {
             assessed[k] = Some(a);
             k += 1;
         }
-        candidates.clear();
-        let range = cx.traffic.awareness_range;
-        grid.for_each_candidate(pos, range, |j| {
-            if j != me && (ships[j].state.position - pos).norm_squared() <= range * range {
-                candidates.push(j);
-            }
-        });
+        neighbours(grid, ships, me, cx.traffic.awareness_range, candidates);
         candidates.sort_unstable();
         for &j in candidates.iter() {
             if agent.n_engaged == MAX_ENGAGED {
