@@ -64,16 +64,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use searoom_geometry::{REL_SPEED_SQ_EPS, cpa_unchecked};
-
-use super::{Encounter, classify_sector};
-use crate::Vec2;
-use crate::angle::{course_difference, relative_bearing, unit};
+use super::Encounter;
 use crate::error::{Result, invalid, non_negative, positive};
 
 mod judge;
+mod stream;
 
-use judge::judge;
+pub use stream::{ShipSample, ShipSize, StreamAudit};
 
 /// The audit's thresholds (see the module docs for how each is used).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -340,206 +337,6 @@ pub fn applicable_rules(e: Encounter) -> &'static [&'static str] {
     }
 }
 
-/// A ship's samples made ready: positions, velocities over ground, presence.
-struct Kinematics {
-    p: Vec<Vec2>,
-    v: Vec<Vec2>,
-    heading: Vec<f64>,
-    speed: Vec<f64>,
-    present: Vec<bool>,
-    length: f64,
-    radius: f64,
-}
-
-impl Kinematics {
-    fn new(t: &[f64], track: &Track<'_>, field: &'static str) -> Result<Self> {
-        let n = t.len();
-        if track.x.len() != n
-            || track.y.len() != n
-            || track.heading.len() != n
-            || track.speed.len() != n
-        {
-            return invalid(field, "x, y, heading and speed need one sample per time");
-        }
-        positive(field, track.length)?;
-        non_negative(field, track.radius)?;
-        let present: Vec<bool> = (0..n)
-            .map(|k| {
-                track.x[k].is_finite()
-                    && track.y[k].is_finite()
-                    && track.heading[k].is_finite()
-                    && track.speed[k].is_finite()
-            })
-            .collect();
-        let p: Vec<Vec2> = (0..n).map(|k| Vec2::new(track.x[k], track.y[k])).collect();
-        // Over ground: the sample's own velocity through the water plus the drift (current,
-        // leeway) that the positions show over the adjacent interval. A plain difference of
-        // positions would be the interval's mean, which lags a turn by half an interval and
-        // can open an encounter that the ship's present motion does not have.
-        let water: Vec<Vec2> = (0..n)
-            .map(|k| unit(track.heading[k]) * track.speed[k])
-            .collect();
-        let drift =
-            |a: usize, b: usize| (p[b] - p[a]) / (t[b] - t[a]) - (water[a] + water[b]) / 2.0;
-        let v = (0..n)
-            .map(|k| {
-                if k > 0 && present[k] && present[k - 1] {
-                    water[k] + drift(k - 1, k)
-                } else if k + 1 < n && present[k] && present[k + 1] {
-                    water[k] + drift(k, k + 1)
-                } else {
-                    water[k]
-                }
-            })
-            .collect();
-        Ok(Self {
-            p,
-            v,
-            heading: track.heading.to_vec(),
-            speed: track.speed.to_vec(),
-            present,
-            length: track.length,
-            radius: track.radius,
-        })
-    }
-}
-
-/// The pair's relative state at one sample.
-#[derive(Debug, Clone, Copy)]
-struct Relative {
-    range: f64,
-    tcpa: f64,
-    dcpa: f64,
-    moving: bool,
-}
-
-fn relative(own: &Kinematics, tgt: &Kinematics, k: usize) -> Relative {
-    let p = tgt.p[k] - own.p[k];
-    let v = own.v[k] - tgt.v[k];
-    let cpa = cpa_unchecked(p, v);
-    Relative {
-        range: p.norm(),
-        tcpa: cpa.tcpa,
-        dcpa: cpa.dcpa,
-        moving: v.norm_squared() > REL_SPEED_SQ_EPS,
-    }
-}
-
-fn at_risk(r: &Relative, d_pass: f64, horizon: f64) -> bool {
-    r.moving && r.tcpa > 0.0 && r.tcpa <= horizon && r.dcpa <= d_pass
-}
-
-/// An encounter's extent, before judging.
-#[derive(Debug, Clone, Copy)]
-struct EncounterExtent {
-    target: usize,
-    role: Encounter,
-    k0: usize,
-    k_end: usize,
-    end: EndReason,
-    d_pass: f64,
-    horizon: f64,
-    onset: Relative,
-}
-
-fn encounter_extents(
-    t: &[f64],
-    own: &Kinematics,
-    tgt: &Kinematics,
-    target: usize,
-    c: &AuditConfig,
-) -> Vec<EncounterExtent> {
-    let colreg = super::ColregConfig {
-        head_on_half_width_deg: c.head_on_half_width_deg,
-        stern_sector_deg: c.stern_sector_deg,
-        ..super::ColregConfig::default()
-    };
-    let collision = own.radius + tgt.radius;
-    let mut out = Vec::new();
-    let mut open: Option<EncounterExtent> = None;
-    let mut clear_for = 0.0;
-    for k in 0..t.len() {
-        let present = own.present[k] && tgt.present[k];
-        if let Some(mut s) = open {
-            let close = |mut s: EncounterExtent, k_end: usize, end: EndReason| {
-                s.k_end = k_end;
-                s.end = end;
-                s
-            };
-            if !present {
-                out.push(close(s, k - 1, EndReason::TargetLost));
-                open = None;
-                continue;
-            }
-            let r = relative(own, tgt, k);
-            if r.range < collision {
-                out.push(close(s, k, EndReason::Collision));
-                open = None;
-                continue;
-            }
-            let risk = at_risk(&r, s.d_pass, s.horizon);
-            let over = r.tcpa <= 0.0
-                || r.tcpa > s.horizon
-                || r.range > c.release_range_factor * s.onset.range;
-            if !risk && over {
-                clear_for += t[k] - t[k - 1];
-                if clear_for >= c.release_time {
-                    let end = if r.tcpa <= 0.0 {
-                        EndReason::Passed
-                    } else {
-                        EndReason::Clear
-                    };
-                    out.push(close(s, k, end));
-                    open = None;
-                }
-            } else {
-                clear_for = 0.0;
-            }
-            if open.is_some() && k + 1 == t.len() {
-                s.k_end = k;
-                s.end = EndReason::RecordEnd;
-                out.push(s);
-            }
-            continue;
-        }
-        if !present {
-            continue;
-        }
-        let r = relative(own, tgt, k);
-        let speed = own.v[k].norm().max(tgt.v[k].norm());
-        let d_pass = c.passing_distance(own.length, tgt.length, own.v[k].norm(), tgt.v[k].norm());
-        let horizon = c.horizon(d_pass, speed);
-        let collided = r.range < collision;
-        if !(at_risk(&r, d_pass, horizon) || collided) {
-            continue;
-        }
-        let bearing = relative_bearing(own.p[k], own.heading[k], tgt.p[k]).to_degrees();
-        let cd = course_difference(own.heading[k], tgt.heading[k]).to_degrees();
-        let s = EncounterExtent {
-            target,
-            role: classify_sector(bearing, cd, &colreg),
-            k0: k,
-            k_end: k,
-            end: EndReason::RecordEnd,
-            d_pass,
-            horizon,
-            onset: r,
-        };
-        clear_for = 0.0;
-        if collided {
-            out.push(EncounterExtent {
-                end: EndReason::Collision,
-                ..s
-            });
-        } else if k + 1 == t.len() {
-            out.push(s);
-        } else {
-            open = Some(s);
-        }
-    }
-    out
-}
-
 /// Audits own ship's encounters with every target. `t` are the sample times (s, increasing);
 /// each track has one sample per time. Returns the encounters ordered by onset, then target.
 pub fn audit(
@@ -555,30 +352,49 @@ pub fn audit(
     if !t.iter().all(|x| x.is_finite()) || t.windows(2).any(|w| w[1] <= w[0]) {
         return invalid("t", "must be finite and strictly increasing");
     }
-    let own_k = Kinematics::new(t, own, "own")?;
-    let tgts = targets
-        .iter()
-        .map(|tr| Kinematics::new(t, tr, "targets"))
-        .collect::<Result<Vec<_>>>()?;
-    let mut all: Vec<EncounterExtent> = tgts
-        .iter()
-        .enumerate()
-        .flat_map(|(j, tg)| encounter_extents(t, &own_k, tg, j, config))
-        .collect();
-    all.sort_by_key(|s| (s.k0, s.target));
-    let n = t.len();
-    Ok(all
-        .iter()
-        .map(|extent| {
-            // Samples in which own ship gives way to another target.
-            let mut excused = vec![false; n];
-            for o in all
-                .iter()
-                .filter(|o| o.target != extent.target && o.role.is_give_way())
-            {
-                excused[o.k0..=o.k_end].fill(true);
-            }
-            judge(t, &own_k, &tgts[extent.target], config, *extent, &excused)
+    let size = |track: &Track<'_>, field: &'static str| {
+        let n = t.len();
+        if track.x.len() != n
+            || track.y.len() != n
+            || track.heading.len() != n
+            || track.speed.len() != n
+        {
+            return invalid(field, "x, y, heading and speed need one sample per time");
+        }
+        positive(field, track.length)?;
+        non_negative(field, track.radius)?;
+        Ok(ShipSize {
+            length: track.length,
+            radius: track.radius,
         })
-        .collect())
+    };
+    let own_size = size(own, "own")?;
+    let sizes = targets
+        .iter()
+        .map(|tr| size(tr, "targets"))
+        .collect::<Result<Vec<_>>>()?;
+    let mut stream = StreamAudit::new(config, own_size, &sizes)?;
+    let sample = |tr: &Track<'_>, k: usize| ShipSample {
+        x: tr.x[k],
+        y: tr.y[k],
+        heading: tr.heading[k],
+        speed: tr.speed[k],
+    };
+    let mut row = vec![sample(own, 0); targets.len()];
+    let mut out = Vec::new();
+    for (k, &tk) in t.iter().enumerate() {
+        for (r, tr) in row.iter_mut().zip(targets) {
+            *r = sample(tr, k);
+        }
+        stream.push(tk, &sample(own, k), &row)?;
+        out.extend(stream.ended().iter().map(|o| o.verdict(config)));
+    }
+    stream.finish();
+    out.extend(stream.ended().iter().map(|o| o.verdict(config)));
+    out.sort_by(|a, b| {
+        a.onset_t
+            .total_cmp(&b.onset_t)
+            .then(a.target.cmp(&b.target))
+    });
+    Ok(out)
 }
