@@ -312,3 +312,54 @@ def test_cli_judges_the_ship_it_is_given(tmp_path):
     assert "crossing_give_way" in ship.stdout and "0/1" in ship.stdout, ship.stdout
     bad = subprocess.run([*run, "--ship", "9"], capture_output=True, text=True)
     assert bad.returncode != 0 and "ship_id: no ship 9" in bad.stderr, bad.stderr
+
+
+def _encounter_score(verdict):
+    binding = [r for r in verdict["rules"] if r["verdict"] != "not_applicable"]
+    failed = [r for r in binding if r["verdict"] == "fail"]
+    return 1.0 if not failed else -len(failed) / len(binding)
+
+
+@pytest.mark.parametrize(("scenario", "shield"), [("multi_ship", "off"), ("harbour", "hivo")])
+def test_encounter_reward_term_is_the_audit_of_the_episode(scenario, shield):
+    """The `encounter` term over an episode sums to the audit's verdicts of that episode, and
+    its weight scales it (0 turns it off)."""
+    import gymnasium as gym
+
+    totals = []
+    for weights in (None, {"encounter": 2.5}, {"encounter": 0.0}):
+        env = gym.make(
+            f"searoom/{'MultiShip' if scenario == 'multi_ship' else 'Harbour'}-v0",
+            shield=shield,
+            reward_weights=weights,
+        )
+        rec = colregs.TrackRecorder()
+        _, _ = env.reset(seed=11)
+        rec.start(env.unwrapped.state())
+        raw = weighted = 0.0
+        rng = np.random.default_rng(3)
+        while True:
+            _, _, term, trunc, info = env.step(rng.uniform(-1, 1, size=2))
+            rec.add(env.unwrapped.state())
+            raw += info["reward_terms_raw"]["encounter"]
+            weighted += info["reward_terms"]["encounter"]
+            if term or trunc:
+                break
+        verdicts = rec.verdicts()
+        expected = sum(_encounter_score(v) for v in verdicts)
+        totals.append((raw, weighted, expected, len(verdicts)))
+    (raw, weighted, expected, n), (raw2, weighted2, _, _), (raw0, weighted0, _, _) = totals
+    assert n >= 1
+    assert raw == pytest.approx(expected, abs=1e-9)
+    assert weighted == pytest.approx(10.0 * expected, abs=1e-9)
+    assert (raw2, weighted2) == pytest.approx((expected, 2.5 * expected), abs=1e-9)
+    assert (raw0, weighted0) == (0.0, 0.0)
+
+
+def test_audit_config_reaches_the_encounter_term_and_is_checked():
+    import gymnasium as gym
+
+    with pytest.raises(InvalidArgumentError, match=r"audit\.pass_lengths"):
+        gym.make("searoom/HeadOn-v0", audit_config={"pass_lengths": -1.0}).reset(seed=0)
+    with pytest.raises(InvalidArgumentError, match="bogus"):
+        gym.make("searoom/HeadOn-v0", audit_config={"bogus": 1.0}).reset(seed=0)

@@ -18,7 +18,7 @@ def test_reward_term_table_agrees_with_the_names_and_weights():
     table = _native.reward_term_table()
     assert [name for name, _, _ in table] == _native.reward_term_names()
     assert {name: w for name, _, w in table} == _native.default_reward_weights()
-    assert len({name for name, _, _ in table}) == len(table) == 11
+    assert len({name for name, _, _ in table}) == len(table) == 12
     for name, definition, weight in table:
         assert definition.strip() and np.isfinite(weight), name
 

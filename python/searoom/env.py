@@ -174,7 +174,9 @@ class SearoomEnv(gym.Env, EzPickle):
     - `terminate_on_collision=True`.
     - `reward_weights`: a dict of term weights; `colreg_rewards`: thresholds of the COLREG
       terms (`clear_turn_deg`, `early_fraction`, `port_tolerance_deg`, `keep_heading_deg`,
-      `keep_speed_fraction`, `stand_on_act_tcpa`).
+      `keep_speed_fraction`, `stand_on_act_tcpa`); `audit_config`: the thresholds of the
+      encounter audit that the `encounter` term judges by (the keys of
+      `searoom.colregs.AUDIT_DEFAULTS`, its defaults).
     - `shield_horizon=120` (s), `inflation="tracked"` (`d_safe` plus a confidence bound of
       each contact's track, so `d_safe` itself on exact sensing; see docs/safety.md), or
       `"d_safe"`, `"adaptive"`, `"none"`,
@@ -218,6 +220,7 @@ class SearoomEnv(gym.Env, EzPickle):
         "terminate_on_collision",
         "reward_weights",
         "colreg_rewards",
+        "audit_config",
         "shield_horizon",
         "inflation",
         "colreg_constraints",
@@ -243,6 +246,7 @@ class SearoomEnv(gym.Env, EzPickle):
         terminate_on_collision: bool = True,
         reward_weights: Mapping[str, float] | None = None,
         colreg_rewards: Mapping[str, Any] | None = None,
+        audit_config: Mapping[str, float] | None = None,
         shield_horizon: float = 120.0,
         inflation: str = "tracked",
         colreg_constraints: bool = True,
@@ -472,6 +476,7 @@ def native_config(
     terminate_on_collision: bool,
     reward_weights: Mapping[str, float] | None,
     colreg_rewards: Mapping[str, Any] | None,
+    audit_config: Mapping[str, float] | None,
     shield_horizon: float,
     inflation: str,
     colreg_constraints: bool,
@@ -492,6 +497,7 @@ def native_config(
         "terminate_on_collision": terminate_on_collision,
         "rewards": _mapping("reward_weights", reward_weights),
         "colreg_rewards": _mapping("colreg_rewards", colreg_rewards),
+        "audit": _mapping("audit_config", audit_config),
     }
     shield_cfg = _mapping("shield_config", shield_config)
     params = _mapping("family_params", family_params)

@@ -391,6 +391,7 @@ pub(crate) fn term_keys(py: Python<'_>) -> [&Bound<'_, pyo3::types::PyString>; R
         intern!(py, "stand_on"),
         intern!(py, "shield"),
         intern!(py, "smoothness"),
+        intern!(py, "encounter"),
     ]
 }
 

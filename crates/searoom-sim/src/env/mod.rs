@@ -59,6 +59,7 @@ use searoom_geometry::Vcs;
 use crate::Vec2;
 use crate::bounds::{MAX_RANGE, MIN_SENSING_RANGE};
 use crate::colreg::Encounter;
+use crate::colreg::audit::{AuditConfig, ShipSample, ShipSize, StreamAudit};
 use crate::env::observation::{Candidate, observation_len};
 use crate::env::reward::{ColregRewardConfig, RewardWeights};
 use crate::error::SimError;
@@ -88,6 +89,9 @@ pub struct EnvConfig {
     pub rewards: RewardWeights,
     /// Thresholds of the COLREG reward terms.
     pub colreg_rewards: ColregRewardConfig,
+    /// The encounter audit that the `encounter` reward term judges by (the defaults of
+    /// `searoom.colregs`).
+    pub audit: AuditConfig,
 }
 
 impl Default for EnvConfig {
@@ -99,6 +103,7 @@ impl Default for EnvConfig {
             terminate_on_collision: true,
             rewards: RewardWeights::default(),
             colreg_rewards: ColregRewardConfig::default(),
+            audit: AuditConfig::default(),
         }
     }
 }
@@ -122,7 +127,8 @@ impl EnvConfig {
             }));
         }
         self.rewards.validate().map_err(EnvError::Config)?;
-        self.colreg_rewards.validate().map_err(EnvError::Config)
+        self.colreg_rewards.validate().map_err(EnvError::Config)?;
+        self.audit.validate().map_err(EnvError::Config)
     }
 
     /// Length of the observation.
@@ -277,6 +283,8 @@ pub struct Env<F: VelocityFilter = Unshielded> {
     range: f64,
     prev_commanded: Vec2,
     memory: ColregMemory,
+    /// Own ship's encounters judged as the episode goes, for the `encounter` term.
+    audit: Option<StreamAudit>,
     contacts: Vec<ContactDisc>,
     roles: Vec<Option<Encounter>>,
     statics: Vec<StaticDisc>,
@@ -302,6 +310,7 @@ impl<F: VelocityFilter> Env<F> {
             range: 1.0,
             prev_commanded: Vec2::zeros(),
             memory: ColregMemory::default(),
+            audit: None,
             contacts: Vec::new(),
             roles: Vec::new(),
             statics: Vec::new(),
@@ -398,7 +407,23 @@ impl<F: VelocityFilter> Env<F> {
         self.memory.side.resize(n_targets, 0.0);
         self.initial_goal_distance = world.events().goal_distance().max(1e-9);
         self.prev_commanded = world.own().velocity;
+        let size = |s: &crate::world::Ship| ShipSize {
+            length: s.preset.length,
+            radius: s.radius,
+        };
+        if self.config.rewards.encounter > 0.0 {
+            let sizes: Vec<ShipSize> = world.targets().iter().map(size).collect();
+            self.audit = Some(
+                StreamAudit::new(&self.config.audit, size(world.own()), &sizes)
+                    .map_err(EnvError::Config)?,
+            );
+        }
         self.world = Some(world);
+        if self.config.rewards.encounter > 0.0 {
+            self.audit_sample()?;
+        } else {
+            self.audit = None;
+        }
         self.filter.reset();
         self.update_sides();
         self.observe(obs_out)?;
@@ -506,6 +531,14 @@ impl<F: VelocityFilter> Env<F> {
             || events.goal_reached
             || events.out_of_bounds;
         let truncated = events.time_limit && !terminated;
+        let mut raw = raw;
+        // The audit costs about a tenth of a step: left out when its term has no weight.
+        if self.config.rewards.encounter > 0.0 {
+            raw.encounter = self.audit_sample()?;
+            if terminated || truncated {
+                raw.encounter += self.audit_finish();
+            }
+        }
         let terms = raw.weighted(&self.config.rewards);
         let reward = terms.total();
         // Unreachable within the configuration's ranges; never handed on if it happens.
@@ -533,6 +566,57 @@ impl<F: VelocityFilter> Env<F> {
             violations,
             filter: report,
             events,
+        })
+    }
+}
+
+/// A ship's sample as the audit records it.
+fn sample_of(ship: &crate::world::Ship) -> ShipSample {
+    ShipSample {
+        x: ship.state.position.x,
+        y: ship.state.position.y,
+        heading: ship.state.heading,
+        speed: ship.state.speed,
+    }
+}
+
+/// The `encounter` term of the encounters that just ended (see [`reward`]).
+fn encounter_term(audit: &StreamAudit) -> f64 {
+    audit
+        .ended_rule_counts()
+        .map(|(failed, binding)| {
+            if failed == 0 {
+                1.0
+            } else {
+                -(failed as f64) / binding.max(1) as f64
+            }
+        })
+        .sum()
+}
+
+impl<F: VelocityFilter> Env<F> {
+    /// Gives the audit the present state; the `encounter` term of what ended with it.
+    fn audit_sample(&mut self) -> Result<f64, EnvError> {
+        let (Some(world), Some(audit)) = (&self.world, &mut self.audit) else {
+            return Ok(0.0);
+        };
+        let targets =
+            (1..world.ships().len()).map(|i| (sample_of(&world.ships()[i]), world.heading_unit(i)));
+        audit
+            .push_with_units(
+                world.time(),
+                (sample_of(world.own()), world.heading_unit(0)),
+                targets,
+            )
+            .map_err(EnvError::Sim)?;
+        Ok(encounter_term(audit))
+    }
+
+    /// Ends the audit's record with the episode; the `encounter` term of what it closed.
+    fn audit_finish(&mut self) -> f64 {
+        self.audit.as_mut().map_or(0.0, |audit| {
+            audit.finish();
+            encounter_term(audit)
         })
     }
 }

@@ -20,6 +20,7 @@
 //! | `stand_on` | while a stand-on role (crossing stand-on, overtaken) is held before CPA and before Rule 17 applies (the risk persisting with `tcpa <= stand_on_act_tcpa`, latched per target): `1 - min(dev, 2)` with `dev = abs(wrap(h - h_ref)) / keep_heading_deg + abs(speed - speed_ref) / (keep_speed_fraction speed_max)` against course and speed when the first such role began, in `[-1, 1]` |
 //! | `shield` | `-correction / speed_max`: how far the filter moved the command |
 //! | `smoothness` | `-abs(commanded_t - commanded_(t-1)) / speed_max` (commanded velocities over ground; the first step compares with the initial velocity) |
+//! | `encounter` | on the step an encounter of own ship ends, as the encounter audit ([`crate::colreg::audit`], thresholds [`EnvConfig::audit`](super::EnvConfig::audit)) delimits and judges it: `+1` if compliant, else `-failed / binding` (rules failed over rules that bind own ship in it; a collision fails all: `-1`); summed over the encounters ending on the step; those still open when the episode ends are judged on its last step. The per-step terms above are its shaping |
 //!
 //! Overtaking (Rule 13) has no side preference and no term of its own: the overtaking ship
 //! keeps clear either way, which the safety terms cover.
@@ -165,6 +166,11 @@ reward_terms! {
         term: "Changes of the commanded velocity.",
         weight: 0.1, "Default 0.1.",
         definition: "-norm(commanded_t - commanded_(t-1)) / speed_max (velocities over ground)",
+    },
+    encounter {
+        term: "Own ship's encounters as the audit judges them, when they end.",
+        weight: 10.0, "Default 10: a compliant encounter earns 10, one that fails every rule costs 10. At 0 the audit behind it is not run (it costs about a tenth of a step) and the term stays 0.",
+        definition: "when an encounter of own ship ends, judged by the encounter audit (searoom.colregs, EnvConfig.audit): +1 if compliant, else -(rules failed / rules that bind own ship); a collision fails every rule; encounters still open when the episode ends are judged then",
     },
 }
 

@@ -16,6 +16,7 @@ use searoom_sim::{
 };
 
 mod actions;
+mod encounter_term;
 mod episodes;
 mod observation;
 mod rewards;

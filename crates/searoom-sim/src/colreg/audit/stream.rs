@@ -53,10 +53,6 @@ impl ShipSample {
     fn position(&self) -> Vec2 {
         Vec2::new(self.x, self.y)
     }
-
-    fn water(&self) -> Vec2 {
-        unit(self.heading) * self.speed
-    }
 }
 
 /// A ship's size, as the audit needs it.
@@ -77,28 +73,52 @@ pub(super) struct Kinematics {
     pub(super) speed: f64,
 }
 
+/// A sample with its velocity through the water.
+#[derive(Debug, Clone, Copy)]
+struct Sampled {
+    s: ShipSample,
+    water: Vec2,
+    present: bool,
+}
+
+impl Sampled {
+    const GAP: Self = Self {
+        s: ShipSample::GAP,
+        water: Vec2::new(0.0, 0.0),
+        present: false,
+    };
+
+    fn new(s: ShipSample, heading_unit: Vec2) -> Self {
+        Self {
+            s,
+            water: heading_unit * s.speed,
+            present: s.present(),
+        }
+    }
+}
+
 /// Over ground: the sample's own velocity through the water plus the drift (current, leeway)
 /// that the positions show over the adjacent interval, the one before it where there is one.
 /// A plain difference of positions would be the interval's mean, which lags a turn by half an
 /// interval and can open an encounter that the ship's present motion does not have.
 fn kinematics(
-    before: Option<(f64, &ShipSample)>,
-    at: (f64, &ShipSample),
-    after: Option<(f64, &ShipSample)>,
+    before: Option<(f64, &Sampled)>,
+    at: (f64, &Sampled),
+    after: Option<(f64, &Sampled)>,
 ) -> Kinematics {
     let (_, s) = at;
-    let drift = |(ta, a): (f64, &ShipSample), (tb, b): (f64, &ShipSample)| {
-        (b.position() - a.position()) / (tb - ta) - (a.water() + b.water()) / 2.0
+    let drift = |(ta, a): (f64, &Sampled), (tb, b): (f64, &Sampled)| {
+        (b.s.position() - a.s.position()) / (tb - ta) - (a.water + b.water) / 2.0
     };
     let near = before
-        .filter(|(_, b)| b.present())
+        .filter(|(_, b)| b.present)
         .map(|b| drift(b, at))
-        .or_else(|| after.filter(|(_, a)| a.present()).map(|a| drift(at, a)));
+        .or_else(|| after.filter(|(_, a)| a.present).map(|a| drift(at, a)));
     Kinematics {
-        p: s.position(),
-        v: s.water() + near.unwrap_or_else(Vec2::zeros),
-        heading: s.heading,
-        speed: s.speed,
+        p: s.s.position(),
+        v: s.water + near.unwrap_or_else(Vec2::zeros),
+        heading: s.s.heading,
+        speed: s.s.speed,
     }
 }
 
@@ -409,12 +429,15 @@ pub struct StreamAudit {
     /// Samples `k - 1`, `k` (the next judged) and `k + 1` (the newest): times and ships, own
     /// ship first.
     times: [f64; 3],
-    samples: [Vec<ShipSample>; 3],
+    samples: [Vec<Sampled>; 3],
     /// Samples pushed since the record began.
     pushed: usize,
     kinematics: Vec<Kinematics>,
     pairs: Vec<Pair>,
     steps: Vec<Step>,
+    /// Each pair's relative state at the sample judged, where [`StreamAudit::detect`] worked
+    /// it out.
+    relatives: Vec<Relative>,
     /// The time of the sample judged last.
     last_t: f64,
     ended: Vec<Outcome>,
@@ -435,7 +458,7 @@ impl StreamAudit {
             heading: 0.0,
             speed: 0.0,
         };
-        let gaps = || vec![ShipSample::GAP; n + 1];
+        let gaps = || vec![Sampled::GAP; n + 1];
         Ok(Self {
             config: *config,
             colreg: ColregConfig {
@@ -451,6 +474,15 @@ impl StreamAudit {
             kinematics: vec![still; n + 1],
             pairs: vec![Pair::default(); n],
             steps: vec![Step::Idle; n],
+            relatives: vec![
+                Relative {
+                    range: 0.0,
+                    tcpa: 0.0,
+                    dcpa: 0.0,
+                    moving: false,
+                };
+                n
+            ],
             last_t: f64::NAN,
             // Every pair ends at most one encounter per sample.
             ended: Vec::with_capacity(n),
@@ -488,14 +520,28 @@ impl StreamAudit {
         if targets.len() != self.targets.len() {
             return invalid("targets", "needs one sample per target");
         }
+        let with_unit = |s: &ShipSample| (*s, unit(s.heading));
+        self.push_with_units(t, with_unit(own), targets.iter().map(with_unit))
+    }
+
+    /// [`StreamAudit::push`] with each ship's `unit(heading)` already at hand (the world
+    /// keeps it), as many targets as the audit has.
+    pub(crate) fn push_with_units(
+        &mut self,
+        t: f64,
+        own: (ShipSample, Vec2),
+        targets: impl Iterator<Item = (ShipSample, Vec2)>,
+    ) -> Result<()> {
         if !t.is_finite() || (self.pushed > 0 && t <= self.times[1]) {
             return invalid("t", "must be finite and strictly increasing");
         }
         self.ended.clear();
         self.times[2] = t;
         let newest = &mut self.samples[2];
-        newest[0] = *own;
-        newest[1..].copy_from_slice(targets);
+        newest[0] = Sampled::new(own.0, own.1);
+        for (slot, (s, u)) in newest[1..].iter_mut().zip(targets) {
+            *slot = Sampled::new(s, u);
+        }
         if self.pushed >= 1 {
             self.judge(false);
         }
@@ -527,26 +573,30 @@ impl StreamAudit {
             let after = (!last).then(|| (self.times[2], &self.samples[2][i]));
             self.kinematics[i] = kinematics(before, (t, &self.samples[1][i]), after);
         }
-        let own_present = self.samples[1][0].present();
+        let own_present = self.samples[1][0].present;
         let own = self.kinematics[0];
         for j in 0..self.pairs.len() {
-            let present = own_present && self.samples[1][j + 1].present();
+            let present = own_present && self.samples[1][j + 1].present;
             self.steps[j] = self.detect(j, t, present);
         }
+        let giving_way = |pair: &Pair, step: &Step| {
+            matches!(step, Step::Within | Step::EndsWith(_))
+                && pair.open.is_some_and(|e| e.onset.role.is_give_way())
+        };
+        let n_giving_way = self
+            .pairs
+            .iter()
+            .zip(&self.steps)
+            .filter(|(p, s)| giving_way(p, s))
+            .count();
         for j in 0..self.pairs.len() {
             if !matches!(self.steps[j], Step::Within | Step::EndsWith(_)) {
                 continue;
             }
             // Samples in which own ship gives way to another target.
-            let excused = (0..self.pairs.len()).any(|o| {
-                o != j
-                    && matches!(self.steps[o], Step::Within | Step::EndsWith(_))
-                    && self.pairs[o]
-                        .open
-                        .is_some_and(|e| e.onset.role.is_give_way())
-            });
+            let excused = n_giving_way > usize::from(giving_way(&self.pairs[j], &self.steps[j]));
             let tgt = self.kinematics[j + 1];
-            let r = relative(&own, &tgt);
+            let r = self.relatives[j];
             if let Some(open) = &mut self.pairs[j].open {
                 open.take(t, &own, &tgt, &r, excused, &c);
             }
@@ -572,6 +622,7 @@ impl StreamAudit {
                 return Step::EndedBefore(self.last_t);
             }
             let r = relative(own, tgt);
+            self.relatives[j] = r;
             let s = &open.onset;
             if r.range < s.collision_distance {
                 return Step::EndsWith(EndReason::Collision);
@@ -597,11 +648,17 @@ impl StreamAudit {
         if !present {
             return Step::Idle;
         }
+        let collision_distance = self.own.radius + self.targets[j].radius;
+        // Opening (or still) and apart: neither risk (it needs tcpa > 0) nor a collision.
+        let p = tgt.p - own.p;
+        if p.dot(&(own.v - tgt.v)) <= 0.0 && p.norm() >= collision_distance {
+            return Step::Idle;
+        }
         let r = relative(own, tgt);
+        self.relatives[j] = r;
         let (s_own, s_tgt) = (own.v.norm(), tgt.v.norm());
         let d_pass = c.passing_distance(self.own.length, self.targets[j].length, s_own, s_tgt);
         let horizon = c.horizon(d_pass, s_own.max(s_tgt));
-        let collision_distance = self.own.radius + self.targets[j].radius;
         let collided = r.range < collision_distance;
         if !(at_risk(&r, d_pass, horizon) || collided) {
             return Step::Idle;
