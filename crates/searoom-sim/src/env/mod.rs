@@ -59,7 +59,7 @@ use searoom_geometry::Vcs;
 use crate::Vec2;
 use crate::bounds::{MAX_RANGE, MIN_SENSING_RANGE};
 use crate::colreg::Encounter;
-use crate::colreg::audit::{AuditConfig, ShipSample, ShipSize, StreamAudit};
+use crate::colreg::audit::{AuditConfig, ShipSize, StreamAudit};
 use crate::env::observation::{Candidate, observation_len};
 use crate::env::reward::{ColregRewardConfig, RewardWeights};
 use crate::error::SimError;
@@ -566,57 +566,6 @@ impl<F: VelocityFilter> Env<F> {
             violations,
             filter: report,
             events,
-        })
-    }
-}
-
-/// A ship's sample as the audit records it.
-fn sample_of(ship: &crate::world::Ship) -> ShipSample {
-    ShipSample {
-        x: ship.state.position.x,
-        y: ship.state.position.y,
-        heading: ship.state.heading,
-        speed: ship.state.speed,
-    }
-}
-
-/// The `encounter` term of the encounters that just ended (see [`reward`]).
-fn encounter_term(audit: &StreamAudit) -> f64 {
-    audit
-        .ended_rule_counts()
-        .map(|(failed, binding)| {
-            if failed == 0 {
-                1.0
-            } else {
-                -(failed as f64) / binding.max(1) as f64
-            }
-        })
-        .sum()
-}
-
-impl<F: VelocityFilter> Env<F> {
-    /// Gives the audit the present state; the `encounter` term of what ended with it.
-    fn audit_sample(&mut self) -> Result<f64, EnvError> {
-        let (Some(world), Some(audit)) = (&self.world, &mut self.audit) else {
-            return Ok(0.0);
-        };
-        let targets =
-            (1..world.ships().len()).map(|i| (sample_of(&world.ships()[i]), world.heading_unit(i)));
-        audit
-            .push_with_units(
-                world.time(),
-                (sample_of(world.own()), world.heading_unit(0)),
-                targets,
-            )
-            .map_err(EnvError::Sim)?;
-        Ok(encounter_term(audit))
-    }
-
-    /// Ends the audit's record with the episode; the `encounter` term of what it closed.
-    fn audit_finish(&mut self) -> f64 {
-        self.audit.as_mut().map_or(0.0, |audit| {
-            audit.finish();
-            encounter_term(audit)
         })
     }
 }

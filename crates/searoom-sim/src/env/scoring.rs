@@ -1,10 +1,12 @@
 //! One step's scoring: the unweighted reward terms and rule violations from the step's events,
-//! with the per-episode COLREG memory the give-way and stand-on terms need (the terms and
-//! weights themselves are in [`reward`](super::reward)).
+//! with the per-episode COLREG memory the give-way and stand-on terms need, and the streaming
+//! audit behind the `encounter` term (the terms and weights themselves are in
+//! [`reward`](super::reward)).
 
-use super::{Env, FilterReport, VelocityFilter};
+use super::{Env, EnvError, FilterReport, VelocityFilter};
 use crate::angle::wrap_pi;
 use crate::colreg::Encounter;
+use crate::colreg::audit::{ShipSample, StreamAudit};
 use crate::env::reward::{RewardTerms, RuleViolations};
 
 /// The per-episode bookkeeping of the COLREG terms.
@@ -147,5 +149,56 @@ impl<F: VelocityFilter> Env<F> {
             self.memory.stand_on_ref = None;
         }
         (t, v)
+    }
+}
+
+/// A ship's sample as the audit records it.
+pub(super) fn sample_of(ship: &crate::world::Ship) -> ShipSample {
+    ShipSample {
+        x: ship.state.position.x,
+        y: ship.state.position.y,
+        heading: ship.state.heading,
+        speed: ship.state.speed,
+    }
+}
+
+/// The `encounter` term of the encounters that just ended (see [`reward`]).
+fn encounter_term(audit: &StreamAudit) -> f64 {
+    audit
+        .ended_rule_counts()
+        .map(|(failed, binding)| {
+            if failed == 0 {
+                1.0
+            } else {
+                -(failed as f64) / binding.max(1) as f64
+            }
+        })
+        .sum()
+}
+
+impl<F: VelocityFilter> Env<F> {
+    /// Gives the audit the present state; the `encounter` term of what ended with it.
+    pub(super) fn audit_sample(&mut self) -> Result<f64, EnvError> {
+        let (Some(world), Some(audit)) = (&self.world, &mut self.audit) else {
+            return Ok(0.0);
+        };
+        let targets =
+            (1..world.ships().len()).map(|i| (sample_of(&world.ships()[i]), world.heading_unit(i)));
+        audit
+            .push_with_units(
+                world.time(),
+                (sample_of(world.own()), world.heading_unit(0)),
+                targets,
+            )
+            .map_err(EnvError::Sim)?;
+        Ok(encounter_term(audit))
+    }
+
+    /// Ends the audit's record with the episode; the `encounter` term of what it closed.
+    pub(super) fn audit_finish(&mut self) -> f64 {
+        self.audit.as_mut().map_or(0.0, |audit| {
+            audit.finish();
+            encounter_term(audit)
+        })
     }
 }

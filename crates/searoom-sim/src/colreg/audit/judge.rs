@@ -1,7 +1,8 @@
 //! The checks of one encounter from its figures (see the parent module's docs for each
 //! criterion); the figures are gathered sample by sample in [`super::stream`].
 
-use super::stream::{Onset, SLACK};
+use super::running::Onset;
+use super::stream::SLACK;
 use super::{
     AuditConfig, Check, EncounterVerdict, EndReason, Figures, RULES, RuleVerdict, Verdict,
     applicable_rules,

@@ -3,6 +3,11 @@
 //! The audit reads what a judge on either bridge could see: every ship's position, heading and
 //! speed through the water, sampled over an episode. It finds each encounter of own ship with
 //! each target, holds the role given at its onset, and judges own ship's conduct in it.
+//! [`StreamAudit`] does so as the samples come, keeping running figures per pair and no
+//! samples (the environment's `encounter` reward term uses it every step); [`audit`] feeds a
+//! whole record through it. Here: the thresholds, the record and verdict types, and
+//! [`audit`]; beside it `stream` (encounters found sample by sample), `running` (an open
+//! encounter's figures) and `judge` (the checks and their words).
 //!
 //! # Encounters
 //! - **Scales.** A pair's *passing distance* is
@@ -68,6 +73,7 @@ use super::Encounter;
 use crate::error::{Result, invalid, non_negative, positive};
 
 mod judge;
+mod running;
 mod stream;
 
 pub use stream::{ShipSample, ShipSize, StreamAudit};
