@@ -268,14 +268,16 @@ pub struct Context<'a> {
 
 impl Traffic {
     /// Behaviour states for targets with the given presets, initial states and behaviours,
-    /// among `obstacles`.
+    /// among `obstacles`. An error names the planner setting that is out of range (the
+    /// scenario's `dt` or a target's `horizon`), rather than leave that target without its
+    /// planner.
     pub fn new(
         targets: &[(VesselPreset, VesselState, &Behaviour)],
         obstacles: &Obstacles,
         colreg: &ColregConfig,
         config: &TrafficConfig,
         dt: f64,
-    ) -> Self {
+    ) -> crate::Result<Self> {
         let mut waypoints = Vec::new();
         let mut agents = Vec::with_capacity(targets.len());
         let mut avoids_static = false;
@@ -338,7 +340,7 @@ impl Traffic {
                         config.stand_on_act_tcpa,
                         dt,
                     );
-                    agent.planner = Planner::new(shield, *preset).map(Box::new);
+                    agent.planner = Some(Box::new(Planner::new(shield, *preset)?));
                     avoids_static = true;
                 }
                 Behaviour::NonCompliant { mode } => {
@@ -367,7 +369,7 @@ impl Traffic {
         } else {
             0
         };
-        Self {
+        Ok(Self {
             agents,
             waypoints,
             scratch: if avoiding {
@@ -387,7 +389,7 @@ impl Traffic {
             } else {
                 PlannerScratch::default()
             },
-        }
+        })
     }
 
     /// The behaviour states, in target order.

@@ -100,12 +100,11 @@ pub struct Situation<'a> {
 }
 
 impl Planner {
-    /// A planner with settings `config` (validated by the caller's construction of them).
-    pub fn new(config: ShieldConfig, preset: VesselPreset) -> Option<Self> {
-        let mut shield =
-            Shield::with_capacity(config, MAX_PLANNED_CONTACTS + MAX_PLANNED_STATICS).ok()?;
+    /// A planner with settings `config`; an error names the setting that is out of range.
+    pub fn new(config: ShieldConfig, preset: VesselPreset) -> crate::Result<Self> {
+        let mut shield = Shield::with_capacity(config, MAX_PLANNED_CONTACTS + MAX_PLANNED_STATICS)?;
         shield.set_report_times(false);
-        Some(Self { shield, preset })
+        Ok(Self { shield, preset })
     }
 
     /// The encounters the planner holds: (ship index, role), not yet released.

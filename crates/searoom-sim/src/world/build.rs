@@ -122,7 +122,8 @@ impl World {
             &scenario.colreg,
             &config.traffic,
             scenario.dt,
-        );
+        )
+        .map_err(sim_err("targets"))?;
         for (ship, agent) in ships[1..].iter_mut().zip(traffic.agents()) {
             ship.role = ShipRole::Target(agent.kind());
         }

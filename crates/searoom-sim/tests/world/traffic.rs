@@ -127,6 +127,18 @@ fn targets_drift_with_the_current_unless_configured_not_to() {
 }
 
 #[test]
+fn a_planner_setting_out_of_range_is_an_error_naming_it() {
+    // Refused with the field named, never built with a target left without its planner.
+    let sc = scenario(vec![target([-300.0, 300.0], EAST, 2.0, colreg())], vec![]);
+    let mut config = searoom_sim::WorldConfig::default();
+    config.traffic.stand_on_act_tcpa = f64::NAN;
+    let err = World::with_config(&sc, 1, config).unwrap_err().to_string();
+    assert!(err.contains("stand_on_act_tcpa"), "{err}");
+    config.traffic.stand_on_act_tcpa = 60.0;
+    assert!(World::with_config(&sc, 1, config).is_ok());
+}
+
+#[test]
 fn every_family_builds_a_world_that_steps() {
     use searoom_sim::scenario::families::{FAMILIES, FamilyParams, ROUGH_SUFFIX, generate_by_name};
     let params = FamilyParams::default();
