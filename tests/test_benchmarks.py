@@ -20,6 +20,11 @@ BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
             "| id | view | inset",
         ),
         (
+            "bench_encounter_term.py",
+            "--sizes 2 --ships 2 --slices 2 --seconds 0.05".split(),
+            "| ships | shield | N | term on",
+        ),
+        (
             "bench_vector.py",
             "--sizes 2 --ships 0 --shields off --impls rust gym --seconds 0.05".split(),
             "| ships | shield | N | rust | gym |",
