@@ -24,6 +24,11 @@ BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
             "--sizes 2 --ships 0 --shields off --impls rust gym --seconds 0.05".split(),
             "| ships | shield | N | rust | gym |",
         ),
+        (
+            "bench_multiagent.py",
+            "--worlds 2 --agents 2 --seconds 0.05".split(),
+            "| family | worlds x agents | shield | native | supersuit |",
+        ),
     ],
 )
 def test_a_benchmark_script_runs(script, args, header):

@@ -26,6 +26,8 @@ __all__ = [
     "InternalError",
     "InvalidArgumentError",
     "MissingFileError",
+    "MultiBatch",
+    "MultiEnv",
     "Renderer",
     "ResetNeededError",
     "SearoomError",
@@ -335,6 +337,87 @@ def audit_encounters(
 
 def default_audit_config() -> dict[str, float]:
     """The audit's default thresholds."""
+
+@final
+class MultiEnv:
+    """K learning ships in one world, each behind its own shield (GIL released while it
+    steps); `scenario` a multi-agent family, a scenario dict or JSON text, or a file path."""
+
+    def __new__(
+        cls,
+        scenario: str | dict[str, Any],
+        n_agents: int,
+        config: _Doc = None,
+        shield: _Doc = None,
+    ) -> MultiEnv: ...
+    def reset(self, seed: int | None = None) -> NDArray[np.float32]:
+        """Starts an episode (None: continue the chain); (n_agents, D) observations."""
+    def step(
+        self,
+        continuous: NDArray[np.float64] | None = None,
+        discrete: NDArray[np.int64] | None = None,
+    ) -> tuple[
+        NDArray[np.float32],
+        NDArray[np.float64],
+        NDArray[np.bool_],
+        NDArray[np.bool_],
+        list[dict[str, Any] | None],
+    ]:
+        """Steps every present agent: (obs, rewards, terminated, truncated, infos)."""
+    def present(self) -> NDArray[np.bool_]:
+        """Per agent: still in the world."""
+    def is_over(self) -> bool:
+        """Whether the episode has ended for all (or none has begun)."""
+    @property
+    def seed(self) -> int | None:
+        """Seed of the present episode."""
+    @property
+    def n_agents(self) -> int:
+        """Number of agents."""
+    @property
+    def observation_len(self) -> int:
+        """Length of one agent's observation."""
+    @property
+    def discrete(self) -> bool:
+        """Whether actions are discrete."""
+
+@final
+class MultiBatch:
+    """W multi-agent worlds of K agents as W x K slots with the black-death convention
+    (GIL released while they step)."""
+
+    def __new__(
+        cls,
+        scenario: str | dict[str, Any],
+        n_worlds: int,
+        n_agents: int,
+        config: _Doc = None,
+        shield: _Doc = None,
+        threads: int = 2,
+    ) -> MultiBatch: ...
+    def reset(self, seed: int | None = None) -> NDArray[np.float32]:
+        """Resets every world (world w with seed + w); (n_slots, D) observations."""
+    def step(
+        self, actions: NDArray[Any]
+    ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.bool_], NDArray[np.bool_]]:
+        """Steps every world: (obs, rewards, dones, closed per world)."""
+    def seed(self, w: int) -> int:
+        """Seed of world `w`'s present episode."""
+    @property
+    def n_slots(self) -> int:
+        """Worlds times agents."""
+    @property
+    def n_worlds(self) -> int:
+        """Number of worlds."""
+    @property
+    def n_agents(self) -> int:
+        """Agents per world."""
+    @property
+    def observation_len(self) -> int:
+        """Length of one slot's observation."""
+    @property
+    def discrete(self) -> bool:
+        """Whether actions are discrete."""
 
 @final
 class Batch:

@@ -395,7 +395,7 @@ pub(crate) fn term_keys(py: Python<'_>) -> [&Bound<'_, pyo3::types::PyString>; R
 }
 
 /// The step's info dict (see `searoom.env` for its keys).
-fn info_dict<'py>(py: Python<'py>, out: &StepOutcome) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn info_dict<'py>(py: Python<'py>, out: &StepOutcome) -> PyResult<Bound<'py, PyDict>> {
     let info = PyDict::new(py);
     info.set_item(intern!(py, "reward_terms"), terms_dict(py, &out.terms)?)?;
     info.set_item(

@@ -8,7 +8,7 @@ use pyo3::exceptions::{PyException, PyFileNotFoundError};
 use pyo3::intern;
 use pyo3::prelude::*;
 use searoom_geometry::GeometryError;
-use searoom_sim::{BatchError, EnvError, ScenarioError, SimError};
+use searoom_sim::{BatchError, EnvError, MultiError, ScenarioError, SimError};
 
 create_exception!(
     searoom._native,
@@ -66,6 +66,8 @@ pub(crate) enum Error {
     Env(EnvError),
     /// A batch of environments rejected a call.
     Batch(BatchError),
+    /// A multi-agent environment or batch rejected a call.
+    Multi(MultiError),
 }
 
 impl Error {
@@ -106,6 +108,12 @@ impl From<EnvError> for Error {
 impl From<BatchError> for Error {
     fn from(e: BatchError) -> Self {
         Error::Batch(e)
+    }
+}
+
+impl From<MultiError> for Error {
+    fn from(e: MultiError) -> Self {
+        Error::Multi(e)
     }
 }
 
@@ -218,6 +226,7 @@ impl From<Error> for PyErr {
             }
             Error::Env(e) => invalid_argument(e.to_string(), env_path(&e)),
             Error::Batch(e) => batch_error(e),
+            Error::Multi(e) => multi_error(e),
         }
     }
 }
@@ -241,6 +250,39 @@ fn batch_error(e: BatchError) -> PyErr {
         BatchError::Argument { field, .. } => invalid_argument(msg, Some(field.to_owned())),
         BatchError::Env { error, .. } => invalid_argument(msg, env_path(&error)),
         BatchError::Scenario { error, .. } => invalid_argument(msg, Some(scenario_path(&error))),
+    }
+}
+
+/// A multi-agent error raises what the same error of one environment raises, its message
+/// naming the agent (`agent_3: ...`); its `path` is the field's, else `actions.agent_3`.
+fn multi_error(e: MultiError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        MultiError::Agent {
+            error: EnvError::NotReset | EnvError::EpisodeOver,
+            ..
+        } => ResetNeededError::new_err(msg),
+        MultiError::Agent {
+            error: EnvError::Sim(_),
+            ..
+        } => InternalError::new_err(format!(
+            "internal error in searoom (please report it): {msg}"
+        )),
+        MultiError::Agent { agent, error } => invalid_argument(
+            msg,
+            Some(env_path(&error).unwrap_or_else(|| format!("actions.agent_{agent}"))),
+        ),
+        MultiError::Argument { field, .. } => invalid_argument(msg, Some(field.to_owned())),
+        MultiError::Scenario(error) => {
+            if error.not_found {
+                with_path(
+                    MissingFileError::new_err(error.reason),
+                    "scenario".to_owned(),
+                )
+            } else {
+                invalid_argument(msg, Some(scenario_path(&error)))
+            }
+        }
     }
 }
 

@@ -16,6 +16,7 @@ mod error;
 #[cfg(feature = "fault-injection")]
 mod hooks;
 mod infos;
+mod multi;
 mod render;
 mod reuse;
 mod safety;
@@ -48,6 +49,8 @@ mod _native {
     #[cfg(feature = "fault-injection")]
     #[pymodule_export]
     use crate::hooks::_panic_for_tests;
+    #[pymodule_export]
+    use crate::multi::{PyMultiBatch, PyMultiEnv};
     #[pymodule_export]
     use crate::render::PyRenderer;
     #[pymodule_export]

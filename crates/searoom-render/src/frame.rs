@@ -266,7 +266,7 @@ impl Frame {
                 id: s.id,
                 role: match s.role {
                     ShipRole::Own => Role::Own,
-                    ShipRole::Target(_) => Role::Target,
+                    ShipRole::Target(_) | ShipRole::Agent => Role::Target,
                 },
                 position: s.state.position,
                 heading: s.state.heading,

@@ -59,6 +59,7 @@ fn scenario(n: usize, behaviour: &Behaviour) -> Scenario {
             goal: [0.0, 10_000.0],
             goal_radius: 10.0,
         },
+        agents: Vec::new(),
         targets,
         obstacles: vec![],
         disturbances: DisturbanceConfig::default(),

@@ -74,6 +74,7 @@ fn main() {
             goal: [0.0, 10_000.0],
             goal_radius: 10.0,
         },
+        agents: Vec::new(),
         targets,
         obstacles: vec![],
         disturbances: DisturbanceConfig::default(),

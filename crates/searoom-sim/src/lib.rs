@@ -6,7 +6,8 @@
 //!
 //! Modules from the bottom up; each uses only those before it (its module doc names which):
 //! `angle`, `bounds`, `error` (shared) < [`vessel`] < [`colreg`] < [`sea`] < [`shield`] <
-//! [`scenario`] < [`traffic`] < [`world`] < [`env`](mod@env) < [`batch`].
+//! [`scenario`] < [`traffic`] < [`world`] < [`env`](mod@env) < [`batch`], [`multi`] (several
+//! learning ships in one world, and their batch).
 
 pub use searoom_geometry as geometry;
 
@@ -19,6 +20,7 @@ pub mod bounds;
 pub mod colreg;
 pub mod env;
 mod error;
+pub mod multi;
 pub mod scenario;
 pub mod sea;
 pub mod shield;
@@ -39,8 +41,10 @@ pub use env::{
     FilterInput, FilterReport, StepOutcome, Unshielded, VelocityFilter,
 };
 pub use error::{Result, SimError};
+pub use multi::{MultiEnv, MultiError, MultiSource};
 pub use scenario::families::{
-    FAMILIES, Family, FamilyParams, TargetBehaviour, generate, generate_by_name,
+    FAMILIES, Family, FamilyParams, MULTI_FAMILIES, TargetBehaviour, generate, generate_by_name,
+    generate_multi, is_multi_family,
 };
 pub use scenario::source::{ScenarioSource, is_family, next_episode_seed};
 pub use scenario::{

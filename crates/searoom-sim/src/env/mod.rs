@@ -225,7 +225,7 @@ impl From<SimError> for EnvError {
 }
 
 /// Codes of [`EnvState::ship_role`], by index.
-pub const SHIP_ROLE_NAMES: [&str; 8] = [
+pub const SHIP_ROLE_NAMES: [&str; 9] = [
     "own",
     "constant_velocity",
     "waypoints",
@@ -234,11 +234,13 @@ pub const SHIP_ROLE_NAMES: [&str; 8] = [
     "wrong_way",
     "anchored",
     "rogue",
+    "agent",
 ];
 
 fn role_code(role: ShipRole) -> u8 {
     match role {
         ShipRole::Own => 0,
+        ShipRole::Agent => 8,
         ShipRole::Target(k) => match k {
             BehaviourKind::ConstantVelocity => 1,
             BehaviourKind::Waypoints => 2,
@@ -254,6 +256,15 @@ fn role_code(role: ShipRole) -> u8 {
 /// Code of an encounter: its index in [`Encounter::ALL`] (0 none).
 pub fn encounter_code(e: Encounter) -> u8 {
     Encounter::ALL.iter().position(|&x| x == e).unwrap_or(0) as u8
+}
+
+/// What [`Env::plan`] hands to [`Env::conclude`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Planned {
+    commanded: Vec2,
+    pub(crate) report: FilterReport,
+    before: crate::VesselState,
+    goal_before: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -341,6 +352,12 @@ impl<F: VelocityFilter> Env<F> {
         self.world.as_ref()
     }
 
+    /// The world, for a multi-agent world to move it between [`Env::plan`] and
+    /// [`Env::conclude`].
+    pub(crate) fn world_mut(&mut self) -> Option<&mut World> {
+        self.world.as_mut()
+    }
+
     /// Own VCS for the coming interval (over ground), which the next action maps into.
     pub fn vcs(&self) -> Option<&Vcs> {
         self.vcs.as_ref()
@@ -362,7 +379,26 @@ impl<F: VelocityFilter> Env<F> {
         // A failed reset leaves no episode to step.
         self.status = Status::NotReset;
         self.check_obs(obs_out)?;
+        if !scenario.agents.is_empty() {
+            // Its other learning ships would have no policy here.
+            return Err(EnvError::Scenario(ScenarioError::new(
+                "agents",
+                "a single-agent environment takes no further learning ships; step this \
+                 scenario in a multi-agent environment",
+            )));
+        }
         let world = World::new(scenario, seed)?;
+        self.reset_with_world(world, obs_out)
+    }
+
+    /// [`Env::reset`] with a world already built (a multi-agent world seen from one agent).
+    pub(crate) fn reset_with_world(
+        &mut self,
+        world: World,
+        obs_out: &mut [f32],
+    ) -> Result<(), EnvError> {
+        self.status = Status::NotReset;
+        self.check_obs(obs_out)?;
         let range = self
             .config
             .sensing_range
@@ -439,13 +475,31 @@ impl<F: VelocityFilter> Env<F> {
     /// begun to move (or a step whose reward or goal distance would not be finite) ends the
     /// episode: the next step asks for a reset.
     pub fn step(&mut self, action: Action, obs_out: &mut [f32]) -> Result<StepOutcome, EnvError> {
+        let commanded = self.check_step(action, obs_out)?;
+        let planned = self.plan(commanded)?;
+        self.world
+            .as_mut()
+            .ok_or(EnvError::NotReset)?
+            .step_velocity(planned.report.executed);
+        self.conclude(planned, obs_out)
+    }
+
+    /// The checks of a step that change nothing: the episode runs, the buffer fits, the
+    /// action is valid; gives the velocity it commands.
+    pub(crate) fn check_step(&self, action: Action, obs_out: &[f32]) -> Result<Vec2, EnvError> {
         match self.status {
             Status::NotReset => return Err(EnvError::NotReset),
             Status::Over => return Err(EnvError::EpisodeOver),
             Status::Running => {}
         }
         self.check_obs(obs_out)?;
-        let commanded = self.commanded_velocity(action)?;
+        self.commanded_velocity(action)
+    }
+
+    /// The first half of a step: the filter's report on `commanded` and the state the step
+    /// starts from. The world is then stepped with `report.executed` (by [`Env::step`], or
+    /// with the other agents of a multi-agent world) before [`Env::conclude`].
+    pub(crate) fn plan(&mut self, commanded: Vec2) -> Result<Planned, EnvError> {
         // Over until the step completes: an error on the way leaves it so.
         self.status = Status::Over;
         let Self {
@@ -479,8 +533,27 @@ impl<F: VelocityFilter> Env<F> {
         }
         let before = world.own().state;
         let goal_before = world.events().goal_distance();
-        world.step_velocity(report.executed);
+        Ok(Planned {
+            commanded,
+            report,
+            before,
+            goal_before,
+        })
+    }
 
+    /// The second half of a step, once the world has moved: reward terms, cost, flags and the
+    /// next observation.
+    pub(crate) fn conclude(
+        &mut self,
+        planned: Planned,
+        obs_out: &mut [f32],
+    ) -> Result<StepOutcome, EnvError> {
+        let Planned {
+            commanded,
+            report,
+            before,
+            goal_before,
+        } = planned;
         let (raw, violations) = self.score(&before, goal_before, &report);
         self.prev_commanded = commanded;
         self.update_sides();

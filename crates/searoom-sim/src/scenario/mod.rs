@@ -15,6 +15,7 @@
 //!     "ship": {"preset": "usv", "position": [0, 0], "heading": 1.5708, "speed": 3.0},
 //!     "goal": [0, 600], "goal_radius": 10
 //!   },
+//!   "agents": [],                      // optional: further learning ships, as own_ship
 //!   "targets": [{
 //!     "ship": {"id": 1, "preset": "usv", "length": 6, "beam": 2,
 //!              "position": [0, 500], "heading": -1.5708, "speed": 3.0},
@@ -68,7 +69,7 @@ mod validate;
 
 pub use crate::sea::obstacles::StaticObstacle;
 pub use file::{FileFormat, MAX_FILE_BYTES, detect_format, load_scenario_file, save_scenario_file};
-pub use validate::{MAX_CHAIN_DISCS, MAX_COORDINATE, MAX_OBSTACLES, MAX_TARGETS};
+pub use validate::{MAX_AGENTS, MAX_CHAIN_DISCS, MAX_COORDINATE, MAX_OBSTACLES, MAX_TARGETS};
 
 use std::fmt;
 use std::path::Path;
@@ -103,8 +104,12 @@ pub struct Scenario {
     /// `i64::MAX` (TOML integers are 64-bit signed); both forms are read.
     #[serde(default, skip_serializing_if = "Option::is_none", with = "seed_serde")]
     pub seed: Option<u64>,
-    /// Own ship and its goal.
+    /// Own ship and its goal: the only learning ship, or agent 0 of a multi-agent scenario.
     pub own_ship: OwnShipSpec,
+    /// Further learning ships with their goals (agents 1, 2, ...): empty for a single-agent
+    /// scenario. Each is stepped by its own policy through its own shield (`crate::multi`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub agents: Vec<OwnShipSpec>,
     /// Target ships.
     #[serde(default)]
     pub targets: Vec<TargetSpec>,

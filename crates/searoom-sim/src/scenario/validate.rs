@@ -1,7 +1,7 @@
 //! [`Scenario::validate`]: every field within its range, and no two bodies in collision at
 //! the start; the error names the field path.
 
-use super::{Behaviour, Scenario, ScenarioError, ShipSpec, StaticObstacle};
+use super::{Behaviour, OwnShipSpec, Scenario, ScenarioError, ShipSpec, StaticObstacle};
 use crate::Vec2;
 use crate::bounds::{
     MAX_DURATION, MAX_HEADING, MAX_INTERVAL, MAX_RANGE, MAX_SIZE, MAX_SPEED, MAX_SUBSTEPS,
@@ -268,6 +268,32 @@ fn is_convex_ccw(vertices: &[[f64; 2]]) -> bool {
     (turning - std::f64::consts::TAU).abs() < 1e-6
 }
 
+/// Most learning ships in one scenario (own ship and `agents`).
+pub const MAX_AGENTS: usize = 256;
+
+/// A learning ship's checks (own ship or an agent): its ship, its goal and goal radius, and a
+/// start outside the goal disc (which would reach the goal on the first step).
+fn validate_learner(
+    spec: &OwnShipSpec,
+    path: &str,
+    dt: f64,
+) -> Result<VesselPreset, ScenarioError> {
+    let preset = spec.ship.validate(&format!("{path}.ship"), dt)?;
+    check(|| format!("{path}.goal"), coord(spec.goal), COORDINATE)?;
+    check(
+        || format!("{path}.goal_radius"),
+        pos(spec.goal_radius) && spec.goal_radius <= MAX_RANGE,
+        RANGE,
+    )?;
+    let start = spec.ship.position();
+    check(
+        || format!("{path}.goal"),
+        (Vec2::new(spec.goal[0], spec.goal[1]) - start).norm() > spec.goal_radius,
+        &format!("must lie farther than goal_radius from {path}.ship.position"),
+    )?;
+    Ok(preset)
+}
+
 impl Scenario {
     /// Checks every field and that no two bodies start in collision; the error names the first
     /// bad field.
@@ -287,25 +313,7 @@ impl Scenario {
             self.dt <= self.time_limit,
             "must not exceed time_limit",
         )?;
-        let own = self.own_ship.ship.validate("own_ship.ship", self.dt)?;
-        check(
-            || "own_ship.goal".into(),
-            coord(self.own_ship.goal),
-            COORDINATE,
-        )?;
-        check(
-            || "own_ship.goal_radius".into(),
-            pos(self.own_ship.goal_radius) && self.own_ship.goal_radius <= MAX_RANGE,
-            RANGE,
-        )?;
-        // A start inside the goal disc would reach the goal on the first step.
-        let start = self.own_ship.ship.position();
-        check(
-            || "own_ship.goal".into(),
-            (Vec2::new(self.own_ship.goal[0], self.own_ship.goal[1]) - start).norm()
-                > self.own_ship.goal_radius,
-            "must lie farther than goal_radius from own_ship.ship.position",
-        )?;
+        let own = validate_learner(&self.own_ship, "own_ship", self.dt)?;
         if let Some(b) = &self.bounds {
             check(|| "bounds.min".into(), coord(b.min), COORDINATE)?;
             check(|| "bounds.max".into(), coord(b.max), COORDINATE)?;
@@ -319,6 +327,13 @@ impl Scenario {
                 b.contains(self.own_ship.ship.position()),
                 "must lie inside bounds",
             )?;
+            for (i, a) in self.agents.iter().enumerate() {
+                check(
+                    || format!("agents[{i}].ship.position"),
+                    b.contains(a.ship.position()),
+                    "must lie inside bounds",
+                )?;
+            }
         }
         self.disturbances
             .validate()
@@ -336,13 +351,30 @@ impl Scenario {
             self.obstacles.len() <= MAX_OBSTACLES,
             "at most 10000 obstacles",
         )?;
-        let mut discs = Vec::with_capacity(self.targets.len() + 1);
+        check(
+            || "agents".into(),
+            self.agents.len() < MAX_AGENTS,
+            "at most 255 agents besides own_ship",
+        )?;
+        let mut discs = Vec::with_capacity(self.targets.len() + self.agents.len() + 1);
         discs.push((
             "own_ship".to_string(),
             self.own_ship.ship.position(),
             own.collision_radius(),
         ));
         let mut ids = std::collections::BTreeSet::new();
+        // Ids of the learning ships are checked only where there are several.
+        if let (Some(id), false) = (self.own_ship.ship.id, self.agents.is_empty()) {
+            ids.insert(id);
+        }
+        for (i, a) in self.agents.iter().enumerate() {
+            let path = format!("agents[{i}]");
+            let preset = validate_learner(a, &path, self.dt)?;
+            if let Some(id) = a.ship.id {
+                check(|| format!("{path}.ship.id"), ids.insert(id), "duplicate id")?;
+            }
+            discs.push((path, a.ship.position(), preset.collision_radius()));
+        }
         for (i, t) in self.targets.iter().enumerate() {
             let path = format!("targets[{i}]");
             let preset = t.ship.validate(&format!("{path}.ship"), self.dt)?;
@@ -352,7 +384,17 @@ impl Scenario {
             }
             discs.push((path, t.ship.position(), preset.collision_radius()));
         }
-        let goal = Vec2::new(self.own_ship.goal[0], self.own_ship.goal[1]);
+        let goals: Vec<(String, Vec2)> = std::iter::once(&self.own_ship)
+            .chain(&self.agents)
+            .enumerate()
+            .map(|(i, a)| {
+                let path = match i {
+                    0 => "own_ship.goal".to_string(),
+                    i => format!("agents[{}].goal", i - 1),
+                };
+                (path, Vec2::new(a.goal[0], a.goal[1]))
+            })
+            .collect();
         let mut laid = 0.0;
         for (i, o) in self.obstacles.iter().enumerate() {
             o.validate(&format!("obstacles[{i}]"))?;
@@ -362,11 +404,13 @@ impl Scenario {
                 laid <= MAX_CHAIN_DISCS,
                 "the disc chains would lay more than 100000 discs in all",
             )?;
-            check(
-                || "own_ship.goal".into(),
-                o.signed_distance(goal) > 0.0,
-                &format!("lies inside obstacles[{i}]"),
-            )?;
+            for (path, goal) in &goals {
+                check(
+                    || path.clone(),
+                    o.signed_distance(*goal) > 0.0,
+                    &format!("lies inside obstacles[{i}]"),
+                )?;
+            }
         }
         for (a, (name_a, pa, ra)) in discs.iter().enumerate() {
             for (name_b, pb, rb) in &discs[a + 1..] {

@@ -148,11 +148,23 @@ impl Sensor {
         ships: impl IntoIterator<Item = Kinematics>,
         out: &mut Vec<Contact>,
     ) {
+        self.observe_present(own_position, ships.into_iter().map(Some), out);
+    }
+
+    /// [`Sensor::observe_each`] where `None` is a ship that is not there (an agent that has
+    /// left a multi-agent world): never sensed, no noise drawn for it, its index kept.
+    pub fn observe_present(
+        &mut self,
+        own_position: Vec2,
+        ships: impl IntoIterator<Item = Option<Kinematics>>,
+        out: &mut Vec<Contact>,
+    ) {
         out.clear();
         let c = self.config;
         let range_sq = c.range.map_or(f64::INFINITY, |r| r * r);
         let noisy = c.is_noisy();
         for (index, ship) in ships.into_iter().enumerate() {
+            let Some(ship) = ship else { continue };
             let mut contact = Contact {
                 index,
                 position: ship.position,

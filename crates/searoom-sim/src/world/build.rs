@@ -31,6 +31,18 @@ impl World {
         seed: u64,
         config: WorldConfig,
     ) -> Result<Self, ScenarioError> {
+        Self::with_sensor_stream(scenario, seed, config, 0)
+    }
+
+    /// [`World::with_config`] with the sensor's noise drawn from stream `stream` of the seed
+    /// (stream 0 is [`World::with_config`]'s): each agent of a multi-agent world senses with
+    /// noise of its own while the disturbances, drawn from the seed alone, are shared.
+    pub fn with_sensor_stream(
+        scenario: &Scenario,
+        seed: u64,
+        config: WorldConfig,
+        stream: u64,
+    ) -> Result<Self, ScenarioError> {
         scenario.validate()?;
         let positive = |x: f64| x.is_finite() && x > 0.0;
         let checks = [
@@ -75,7 +87,8 @@ impl World {
         }
         let own_spec = &scenario.own_ship.ship;
         let own_preset = own_spec.resolve_preset("own_ship.ship")?;
-        let mut ships = Vec::with_capacity(scenario.targets.len() + 1);
+        let n_agents = scenario.agents.len() + 1;
+        let mut ships = Vec::with_capacity(scenario.targets.len() + n_agents);
         let state_of = |spec: &crate::scenario::ShipSpec| {
             VesselState::new(spec.position(), spec.heading, spec.speed)
         };
@@ -88,8 +101,33 @@ impl World {
             velocity: Vec2::zeros(),
             radius: own_preset.collision_radius(),
         });
-        let mut taken: Vec<u32> = scenario.targets.iter().filter_map(|t| t.ship.id).collect();
+        let mut taken: Vec<u32> = scenario
+            .agents
+            .iter()
+            .map(|a| &a.ship)
+            .chain(scenario.targets.iter().map(|t| &t.ship))
+            .filter_map(|s| s.id)
+            .collect();
         let mut next_id = 1;
+        for (i, a) in scenario.agents.iter().enumerate() {
+            let preset = a.ship.resolve_preset(&format!("agents[{i}].ship"))?;
+            let id = a.ship.id.unwrap_or_else(|| {
+                while taken.contains(&next_id) || next_id == ships[0].id {
+                    next_id += 1;
+                }
+                taken.push(next_id);
+                next_id
+            });
+            ships.push(Ship {
+                id,
+                name: a.ship.name.clone(),
+                role: ShipRole::Agent,
+                preset,
+                state: state_of(&a.ship),
+                velocity: Vec2::zeros(),
+                radius: preset.collision_radius(),
+            });
+        }
         let mut specs = Vec::with_capacity(scenario.targets.len());
         for (i, t) in scenario.targets.iter().enumerate() {
             let preset = t.ship.resolve_preset(&format!("targets[{i}].ship"))?;
@@ -123,13 +161,14 @@ impl World {
             &config.traffic,
             scenario.dt,
         );
-        for (ship, agent) in ships[1..].iter_mut().zip(traffic.agents()) {
+        for (ship, agent) in ships[n_agents..].iter_mut().zip(traffic.agents()) {
             ship.role = ShipRole::Target(agent.kind());
         }
         let disturbance = Disturbance::new(scenario.disturbances, splitmix64(seed ^ 0x6469_7374))
             .map_err(sim_err("disturbances"))?;
-        let sensor = Sensor::new(scenario.sensor, splitmix64(seed ^ 0x7365_6e73))
-            .map_err(sim_err("sensor"))?;
+        let sensor_seed = seed ^ 0x7365_6e73 ^ stream.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        let sensor =
+            Sensor::new(scenario.sensor, splitmix64(sensor_seed)).map_err(sim_err("sensor"))?;
         let n = ships.len();
         let n_targets = n - 1;
         let tracker = match scenario.sensor.tracking {
@@ -148,7 +187,7 @@ impl World {
             .max(1.0);
         let limit_steps = ((scenario.time_limit / scenario.dt) - 1e-9).ceil().max(1.0) as u64;
         let step_cache = (0..n)
-            .map(|i| match i.checked_sub(1) {
+            .map(|i| match i.checked_sub(n_agents) {
                 None => ShipStepCache::UNSET,
                 Some(t) => ShipStepCache {
                     anchored: traffic.is_anchored(t),
@@ -159,7 +198,7 @@ impl World {
                 },
             })
             .collect();
-        let deciding = (0..n_targets)
+        let deciding = (0..n - n_agents)
             .filter(|&t| traffic.fixed_command(t).is_none())
             .collect();
         let tracked = tracker.is_some();
@@ -172,6 +211,8 @@ impl World {
             goal_radius: scenario.own_ship.goal_radius,
             bounds: scenario.bounds,
             ships,
+            n_agents,
+            absent: vec![false; n],
             traffic,
             disturbance,
             sensor,

@@ -174,6 +174,7 @@ impl World {
             events,
             gaps,
             grid,
+            absent,
             ..
         } = self;
         events.clear();
@@ -187,6 +188,20 @@ impl World {
             velocity: own.velocity,
         };
         for (i, target) in ships[1..].iter().enumerate() {
+            if absent[i + 1] {
+                // Gone: no encounter, no event, a pair that never closes.
+                trackers[i] = crate::colreg::EncounterTracker::new();
+                events.pairs.push(PairReport {
+                    index: i,
+                    id: target.id,
+                    range: f64::INFINITY,
+                    tcpa: f64::NEG_INFINITY,
+                    dcpa: f64::INFINITY,
+                    risk: false,
+                    encounter: Encounter::None,
+                });
+                continue;
+            }
             let other = OtherBody::Target {
                 index: i,
                 id: target.id,
@@ -249,6 +264,9 @@ impl World {
         // Traffic among itself: through the index, each pair once.
         let reach_all = 2.0 * self.max_radius;
         for i in 1..ships.len() {
+            if absent[i] {
+                continue;
+            }
             let si = &ships[i];
             let pi = si.state.position;
             let push = |ev: &mut StepEvents, c: TrafficCollision| {
@@ -259,6 +277,9 @@ impl World {
                 }
             };
             grid.for_each_candidate_from(i + 1, pi, reach_all, |j| {
+                if absent[j] {
+                    return;
+                }
                 let sj = &ships[j];
                 // Squares: no root per pair (a few dozen pairs per step with 8 ships).
                 let r = si.radius + sj.radius;
@@ -294,18 +315,21 @@ impl World {
         events.out_of_bounds = self.bounds.is_some_and(|b| !b.contains(own.state.position));
         events.time_limit = self.step >= self.limit_steps;
 
-        let truth = self.ships[1..].iter().map(|s| Kinematics {
-            position: s.state.position,
-            velocity: s.velocity,
+        let absent = &self.absent[1..];
+        let truth = self.ships[1..].iter().zip(absent).map(|(s, &gone)| {
+            (!gone).then_some(Kinematics {
+                position: s.state.position,
+                velocity: s.velocity,
+            })
         });
         let own_position = self.ships[0].state.position;
         match &mut self.tracker {
             None => self
                 .sensor
-                .observe_each(own_position, truth, &mut self.contacts),
+                .observe_present(own_position, truth, &mut self.contacts),
             Some(tracker) => {
                 self.sensor
-                    .observe_each(own_position, truth, &mut self.detections);
+                    .observe_present(own_position, truth, &mut self.detections);
                 tracker.update(dt, &self.detections);
                 self.contacts.clear();
                 self.contacts.extend_from_slice(tracker.contacts());

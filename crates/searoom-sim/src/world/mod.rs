@@ -41,6 +41,7 @@
 
 mod build;
 mod events;
+mod multi;
 mod step;
 
 pub use events::{Collision, NearMiss, OtherBody, PairReport, StepEvents, TrafficCollision};
@@ -92,8 +93,11 @@ impl Default for WorldConfig {
 /// Own ship or a target with its behaviour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ShipRole {
-    /// The ship the policy commands.
+    /// The ship the policy commands: the point of view of this world.
     Own,
+    /// Another learning ship of a multi-agent world, commanded by its own policy and shield
+    /// (see [`crate::multi`]): a contact like a target from this world's point of view.
+    Agent,
     /// A target ship.
     Target(BehaviourKind),
 }
@@ -127,8 +131,13 @@ pub struct World {
     goal: Vec2,
     goal_radius: f64,
     bounds: Option<Bounds>,
-    /// Own ship first, then the targets in scenario order.
+    /// Own ship first, then the other learning ships, then the targets in scenario order.
     ships: Vec<Ship>,
+    /// Learning ships (own ship and the other agents), the first ships.
+    n_agents: usize,
+    /// Per ship: it has left the world (an agent at its goal or after a collision). It no
+    /// longer moves, collides, or is sensed, and the traffic no longer sees it.
+    absent: Vec<bool>,
     traffic: Traffic,
     obstacles: Obstacles,
     disturbance: Disturbance,
@@ -208,6 +217,17 @@ impl World {
     /// Own ship first, then the targets.
     pub fn ships(&self) -> &[Ship] {
         &self.ships
+    }
+
+    /// Learning ships: own ship and the other agents, which are the first targets (1 for a
+    /// single-agent world).
+    pub fn n_agents(&self) -> usize {
+        self.n_agents
+    }
+
+    /// Whether ship `ship` (own ship 0, then the targets) has left the world.
+    pub fn is_absent(&self, ship: usize) -> bool {
+        self.absent.get(ship).copied().unwrap_or(false)
     }
 
     /// The static obstacles (outlines and shield discs).

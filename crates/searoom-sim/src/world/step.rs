@@ -110,9 +110,12 @@ impl World {
     pub(super) fn refresh(&mut self) {
         let own_drift = self.disturbance.drift();
         let target_drift = self.target_drift();
+        let n_agents = self.n_agents;
         for (i, (ship, cache)) in self.ships.iter_mut().zip(&mut self.step_cache).enumerate() {
             cache.update(&ship.state);
-            ship.velocity = if i == 0 {
+            ship.velocity = if self.absent[i] {
+                Vec2::zeros()
+            } else if i < n_agents {
                 cache.velocity + own_drift
             } else if cache.anchored {
                 Vec2::zeros()
@@ -127,6 +130,11 @@ impl World {
                 velocity: ship.velocity,
                 radius: ship.radius,
             }));
+            for (view, &absent) in self.views.iter_mut().zip(&self.absent) {
+                if absent {
+                    super::multi::park(view);
+                }
+            }
         }
         self.positions.clear();
         if self.ships.len() > LINEAR_MAX {
@@ -149,10 +157,11 @@ impl World {
             traffic: &self.config.traffic,
             dt: self.dt,
         };
+        let k = self.n_agents;
         for &t in &self.deciding {
-            self.step_cache[t + 1].command = self.traffic.decide(
+            self.step_cache[t + k].command = self.traffic.decide(
                 t,
-                t + 1,
+                t + k,
                 &self.views,
                 &self.grid,
                 &self.obstacles,
@@ -162,26 +171,31 @@ impl World {
         }
         let dt = self.dt;
         let own = &mut self.ships[0];
-        own.state = advance_ship(
-            &own.preset,
-            &own.state,
-            &self.step_cache[0],
-            &command,
-            dt,
-            own_drift,
-            self.own_reach.as_ref(),
-        );
-        for (ship, cache) in self.ships[1..].iter_mut().zip(&self.step_cache[1..]) {
-            if cache.anchored {
+        if !self.absent[0] {
+            own.state = advance_ship(
+                &own.preset,
+                &own.state,
+                &self.step_cache[0],
+                &command,
+                dt,
+                own_drift,
+                self.own_reach.as_ref(),
+            );
+        }
+        let ships = self.ships[1..].iter_mut().zip(&self.step_cache[1..]);
+        for (i, (ship, cache)) in ships.enumerate() {
+            if cache.anchored || self.absent[i + 1] {
                 continue;
             }
+            // The other agents drift as own ship does, with their commands set beforehand.
+            let drift = if i + 1 < k { own_drift } else { target_drift };
             ship.state = advance_ship(
                 &ship.preset,
                 &ship.state,
                 cache,
                 &cache.command,
                 dt,
-                target_drift,
+                drift,
                 None,
             );
         }

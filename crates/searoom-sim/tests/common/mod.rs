@@ -51,6 +51,7 @@ pub fn scenario(targets: Vec<TargetSpec>, obstacles: Vec<StaticObstacle>) -> Sce
             goal: [0.0, 5000.0],
             goal_radius: 10.0,
         },
+        agents: Vec::new(),
         targets,
         obstacles,
         disturbances: DisturbanceConfig::default(),

@@ -83,14 +83,20 @@
 //!   way, or rogue (each turns once onto a collision course with own ship at a seeded moment,
 //!   [`TargetBehaviour::Rogue`]). Anchored ships stay anchored.
 //!
+//! # Multi-agent families
+//! `ma_head_on`, `ma_crossing`, `ma_imazu` and `ma_circle` ([`generate_multi`]): several
+//! learning ships with their own goals; see `multi`'s module docs.
+//!
 //! Large ships use thresholds of their scale: `t_max` 1800 s, `d_min` 0.5 NM, release after
 //! 60 s clear or beyond 5 NM, and a 5 s decision interval.
 
 mod encounters;
 mod harbour;
 mod imazu;
+mod multi;
 
 pub use imazu::{IMAZU_CASES, ImazuTarget, imazu_encounter};
+pub use multi::{MAX_CIRCLE_AGENTS, MULTI_FAMILIES, generate_multi, is_multi_family};
 
 use std::f64::consts::TAU;
 
@@ -336,6 +342,7 @@ pub fn generate(
         family: Some(family.name().into()),
         seed: Some(seed),
         own_ship: layout.own,
+        agents: Vec::new(),
         targets: layout.targets,
         obstacles: layout.obstacles,
         disturbances,

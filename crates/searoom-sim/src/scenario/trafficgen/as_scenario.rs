@@ -132,6 +132,7 @@ pub fn scenario_from_situation(
             goal: [goal.x, goal.y],
             goal_radius: (2.0 * own.length_m).max(10.0),
         },
+        agents: Vec::new(),
         targets,
         obstacles: Vec::new(),
         disturbances: Default::default(),
