@@ -182,8 +182,15 @@ impl<F: VelocityFilter> Env<F> {
         let (Some(world), Some(audit)) = (&self.world, &mut self.audit) else {
             return Ok(0.0);
         };
-        let targets =
-            (1..world.ships().len()).map(|i| (sample_of(&world.ships()[i]), world.heading_unit(i)));
+        // A ship that has left a multi-agent world is a gap: its encounter ends there.
+        let targets = (1..world.ships().len()).map(|i| {
+            let s = if world.is_absent(i) {
+                ShipSample::GAP
+            } else {
+                sample_of(&world.ships()[i])
+            };
+            (s, world.heading_unit(i))
+        });
         audit
             .push_with_units(
                 world.time(),

@@ -37,7 +37,8 @@ pub struct ShipSample {
 }
 
 impl ShipSample {
-    const GAP: Self = Self {
+    /// A sample of a ship not in the record.
+    pub const GAP: Self = Self {
         x: f64::NAN,
         y: f64::NAN,
         heading: f64::NAN,
