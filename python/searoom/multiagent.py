@@ -36,6 +36,7 @@ import numpy as np
 from gymnasium import spaces
 
 from searoom import _native
+from searoom._batch import _ENV_DEFAULTS
 from searoom.env import _scenario_source, episode_seed, native_config, spaces_for
 from searoom.exceptions import InvalidArgumentError
 
@@ -65,21 +66,8 @@ def agent_name(i: int) -> str:
 def native_multi_config(kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """The native (config, shield) dicts of the environment arguments (as `SearoomEnv` takes
     them: `shield`, `action_type`, `k_obstacles`, ...)."""
-    args = {
-        "shield": "hivo",
-        "action_type": "continuous",
-        "k_obstacles": 8,
-        "sensing_range": None,
-        "n_ships": 8,
-        "family_params": None,
-        "terminate_on_collision": True,
-        "reward_weights": None,
-        "colreg_rewards": None,
-        "shield_horizon": 120.0,
-        "inflation": "tracked",
-        "colreg_constraints": True,
-        "shield_config": None,
-    }
+    # The single environment's defaults, so that every argument it takes is taken here too.
+    args = dict(_ENV_DEFAULTS)
     unknown = sorted(set(kwargs) - set(args) - {"n_ships", "family_params"})
     if unknown:
         raise TypeError(f"unknown argument(s) {unknown}; valid: {sorted(args)}")
