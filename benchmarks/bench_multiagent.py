@@ -9,7 +9,10 @@ in one run; prints a Markdown table.
 
 Both step the same seeded worlds with the same uniform random actions, drawn before timing;
 an agent-step is one slot stepped (slots of departed agents and closing steps included, as
-the policy sees them). Not a test: the figures depend on the machine.
+the policy sees them). Each cell gives agent-steps per second of wall time and, in brackets,
+per second of the process's CPU time (all its threads): on a machine shared with other work
+the first depends on what else runs, the second much less. Not a test: the figures depend on
+the machine.
 """
 
 from __future__ import annotations
@@ -39,16 +42,18 @@ def build(impl: str, worlds: int, agents: int, family: str, shield: str):
     return venv
 
 
-def rate(venv, seconds: float, slots: int) -> float:
+def rate(venv, seconds: float, slots: int) -> tuple[float, float]:
+    """Agent-steps per second of wall time and per second of the process's CPU time."""
     rng = np.random.default_rng(0)
     actions = [rng.uniform(-1, 1, (slots, 2)).astype(np.float32) for _ in range(64)]
-    steps, start = 0, time.perf_counter()
+    steps, start, cpu = 0, time.perf_counter(), time.process_time()
     while True:
         venv.step(actions[steps % len(actions)])
         steps += 1
         elapsed = time.perf_counter() - start
         if elapsed >= seconds:
-            return steps * slots / elapsed
+            used = max(time.process_time() - cpu, 1e-9)
+            return steps * slots / elapsed, steps * slots / used
 
 
 def main() -> None:
@@ -67,10 +72,11 @@ def main() -> None:
         rates[impl] = rate(venv, args.seconds, slots)
     print(f"| family | worlds x agents | shield | {' | '.join(args.impls)} |")
     print(f"|---|---|---|{'---|' * len(args.impls)}")
-    cells = " | ".join(f"{rates[i]:,.0f}" for i in args.impls)
+    cells = " | ".join(f"{rates[i][0]:,.0f} ({rates[i][1]:,.0f} per CPU-s)" for i in args.impls)
     print(f"| {args.family} | {args.worlds} x {args.agents} | {args.shield} | {cells} |")
     if {"native", "supersuit"} <= rates.keys():
-        print(f"\nnative / supersuit: {rates['native'] / rates['supersuit']:.1f}x")
+        ratio = rates["native"][0] / rates["supersuit"][0]
+        print(f"\nnative / supersuit: {ratio:.1f}x (wall time)")
 
 
 if __name__ == "__main__":

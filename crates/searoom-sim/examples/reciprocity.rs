@@ -2,7 +2,7 @@
 //! family behind VO, IVO and HIVO, with agent-agent collisions, infeasible steps and the path
 //! length over the straight line (docs/multiagent.md).
 //!
-//! `cargo run --release -p searoom-sim --example reciprocity -- [EPISODES]`
+//! `cargo run --release -p searoom-sim --example reciprocity -- [EPISODES] [FAMILY:AGENTS]`
 
 #[path = "../tests/multi/runner.rs"]
 mod runner;
@@ -15,15 +15,21 @@ fn main() {
         .map(|a| a.parse().expect("EPISODES must be a number"))
         .unwrap_or(1000);
     println!(
-        "| family | agents | shield | episodes | collisions | of them unflagged | infeasible steps | episodes with one | goals | path / straight |"
+        "| family | agents | shield | episodes | collisions | of them unflagged | infeasible steps | episodes with one | goals | path / straight | first unflagged (seed, step, agents) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let only: Option<String> = std::env::args().nth(2);
     for (family, k) in [
         ("ma_head_on", 2),
         ("ma_crossing", 4),
         ("ma_imazu", 4),
         ("ma_circle", 8),
+        ("ma_circle", 16),
+        ("ma_circle", 32),
     ] {
+        if only.as_ref().is_some_and(|o| *o != format!("{family}:{k}")) {
+            continue;
+        }
         for (name, mode) in [
             ("vo", ShieldMode::Vo),
             ("ivo", ShieldMode::Ivo),
@@ -31,7 +37,7 @@ fn main() {
         ] {
             let t = runner::run(family, k, mode, episodes, 0);
             println!(
-                "| {family} | {k} | {name} | {} | {} | {} | {} | {} | {}/{} | {:.4} |",
+                "| {family} | {k} | {name} | {} | {} | {} | {} | {} | {}/{} | {:.4} | {} |",
                 t.episodes,
                 t.collisions,
                 t.collisions_unflagged,
@@ -39,7 +45,11 @@ fn main() {
                 t.infeasible_episodes,
                 t.goals,
                 t.agents,
-                t.path_ratio_sum / t.goals.max(1) as f64
+                t.path_ratio_sum / t.goals.max(1) as f64,
+                t.first_unflagged
+                    .map_or("-".to_string(), |(s, st, i, j)| format!(
+                        "{s}, {st}, {i}-{j}"
+                    ))
             );
         }
     }

@@ -10,7 +10,8 @@ use common::*;
 use searoom_sim::scenario::{AvoidanceCone, Behaviour, NonCompliance, StaticObstacle};
 use searoom_sim::{
     Action, ActionKind, Command, CurrentConfig, CurrentVariation, DISCRETE_ACTIONS, Env, EnvConfig,
-    FamilyParams, SensorConfig, Unshielded, WindConfig, World, generate_by_name,
+    FamilyParams, MultiEnv, SensorConfig, ShieldConfig, StepOutcome, Unshielded, WindConfig, World,
+    generate_by_name, generate_multi,
 };
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
@@ -22,7 +23,9 @@ fn main() {
     println!("test stepping_allocates_nothing ... ok");
     env_stepping_allocates_nothing();
     println!("test env_stepping_allocates_nothing ... ok");
-    println!("2 passed, 0 failed");
+    multi_env_stepping_allocates_nothing();
+    println!("test multi_env_stepping_allocates_nothing ... ok");
+    println!("3 passed, 0 failed");
 }
 
 fn stepping_allocates_nothing() {
@@ -161,4 +164,34 @@ fn env_stepping_allocates_nothing() {
         assert!(cost >= 0.0);
     }
     assert!(steps > 300, "the episodes ran: {steps} steps");
+}
+
+fn multi_env_stepping_allocates_nothing() {
+    // Eight shielded agents on the circle, agents leaving on the way. The shields' buffers
+    // grow to the largest step they meet: a first run of the same episode warms them up.
+    let scenario = generate_multi("ma_circle", 4, 8).unwrap();
+    let mut env = MultiEnv::new(EnvConfig::default(), ShieldConfig::default(), 8).unwrap();
+    let mut obs = vec![0.0f32; 8 * env.observation_len()];
+    let mut outcomes: Vec<Option<StepOutcome>> = vec![None; 8];
+    let actions: Vec<Action> = (0..8)
+        .map(|i| Action::Continuous([1.0, (i as f64 * 0.7).sin() * 0.3]))
+        .collect();
+    let mut steps = 0;
+    for measured in [false, true] {
+        env.reset(&scenario, 4, &mut obs).unwrap();
+        let region = Region::new(GLOBAL);
+        while !env.is_over() {
+            env.step(&actions, &mut obs, &mut outcomes).unwrap();
+            steps += usize::from(measured);
+        }
+        let stats = region.change();
+        if measured {
+            assert_eq!(
+                (stats.allocations, stats.reallocations),
+                (0, 0),
+                "multi-agent stepping allocated: {stats:?}"
+            );
+        }
+    }
+    assert!(steps > 50, "the episode ran: {steps} steps");
 }

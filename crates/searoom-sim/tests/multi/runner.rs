@@ -3,6 +3,7 @@
 //! `reciprocity` example share it).
 
 use searoom_sim::angle::wrap_pi;
+use searoom_sim::world::OtherBody;
 use searoom_sim::{
     Action, EnvConfig, MultiEnv, ShieldConfig, ShieldMode, StepOutcome, Vec2, generate_multi,
 };
@@ -13,8 +14,11 @@ pub struct Tally {
     pub episodes: usize,
     /// Agent-agent collisions (each colliding agent counted once per episode).
     pub collisions: usize,
-    /// Of those, the ones of an agent that had no infeasible step before or at it.
+    /// Of those, the ones where neither agent of the pair had a step flagged infeasible
+    /// before or at the collision (the pair's reciprocity held on paper, and still they met).
     pub collisions_unflagged: usize,
+    /// The first unflagged collision: (episode seed, step, agent, other agent).
+    pub first_unflagged: Option<(u64, u64, usize, usize)>,
     /// Steps (of all agents) whose shield found no safe velocity.
     pub infeasible_steps: usize,
     /// Episodes with at least one infeasible step.
@@ -74,26 +78,34 @@ pub fn run(family: &str, n_agents: usize, mode: ShieldMode, episodes: usize, see
                 .map(|i| env.agent(i).world().unwrap().own().state.position)
                 .collect();
             env.step(&actions, &mut obs, &mut outcomes).unwrap();
+            // Flags first: a pair's collision counts as flagged by either agent's step.
             for (i, o) in outcomes.iter().enumerate() {
-                let Some(o) = o else { continue };
-                let w = env.agent(i).world().unwrap();
-                path[i] += (w.own().state.position - before[i]).norm();
-                if o.filter.infeasible {
+                if o.is_some_and(|o| o.filter.infeasible) {
                     flagged[i] = true;
                     any_infeasible = true;
                     t.infeasible_steps += 1;
                 }
-                // Every other ship is an agent in these families.
-                if o.events.collision {
+            }
+            for (i, o) in outcomes.iter().enumerate() {
+                let Some(o) = o else { continue };
+                let w = env.agent(i).world().unwrap();
+                path[i] += (w.own().state.position - before[i]).norm();
+                // Every other ship is an agent in these families, its id its index.
+                for c in w.events().collisions() {
+                    let OtherBody::Target { id, .. } = c.other else {
+                        continue;
+                    };
+                    let j = id as usize;
                     t.collisions += 1;
-                    if !flagged[i] {
+                    if !flagged[i] && !flagged[j] {
                         t.collisions_unflagged += 1;
+                        t.first_unflagged.get_or_insert((seed, o.events.step, i, j));
                     }
                 }
                 if o.events.goal_reached {
                     t.goals += 1;
-                    let (goal, _) = w.goal();
-                    t.path_ratio_sum += path[i] / ((goal - starts[i]).norm() - w.goal().1);
+                    let (goal, radius) = w.goal();
+                    t.path_ratio_sum += path[i] / ((goal - starts[i]).norm() - radius);
                 }
             }
         }
