@@ -1,6 +1,8 @@
 //! Reciprocity, asserted: goal-directed agents all behind IVO (or all behind HIVO), exact
-//! sensing, never collide with each other except after a step their shield flagged
-//! infeasible, over 1,000 seeded episodes per multi-agent family.
+//! sensing, never collide with each other unless the shield of one of the two flagged a step
+//! infeasible before or at the collision, over 1,000 seeded episodes per multi-agent family.
+//! The counts are printed (`--nocapture`); `examples/reciprocity.rs` tabulates them with VO
+//! beside and larger circles.
 
 use searoom_sim::ShieldMode;
 
