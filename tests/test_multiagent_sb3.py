@@ -67,6 +67,11 @@ def test_the_batch_checks_its_input():
         SearoomMultiAgentVecEnv(1 << 14, "ma_circle", n_agents=8)
     with pytest.raises(searoom.InvalidArgumentError, match="n_agents"):
         SearoomMultiAgentVecEnv(2, "ma_head_on", n_agents=4)
+    for bad in (-1, 2**80, 2.0, True):
+        with pytest.raises(searoom.InvalidArgumentError, match="n_worlds"):
+            SearoomMultiAgentVecEnv(bad, "ma_circle", n_agents=2)
+    with pytest.raises(searoom.InvalidArgumentError, match="threads"):
+        SearoomMultiAgentVecEnv(2, "ma_circle", n_agents=2, threads=0)
     venv = SearoomMultiAgentVecEnv(2, "ma_circle", n_agents=2)
     venv.seed(0)
     venv.reset()

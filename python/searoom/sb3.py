@@ -172,12 +172,12 @@ class SearoomMultiAgentVecEnv(VecEnv):  # type: ignore[misc]
 
         config, shield = native_multi_config(kwargs)
         self._native = _native.MultiBatch(
-            _scenario_source(scenario), int(n_worlds), int(n_agents), config, shield, int(threads)
+            _scenario_source(scenario), n_worlds, n_agents, config, shield, threads
         )
         self._kwargs = {"scenario": scenario, "n_agents": n_agents, **kwargs}
         obs_space, act_space = spaces_for(self._native.observation_len, config["action"])
         self.render_mode = None
-        self.n_worlds, self.n_agents = int(n_worlds), int(n_agents)
+        self.n_worlds, self.n_agents = self._native.n_worlds, self._native.n_agents
         super().__init__(self._native.n_slots, obs_space, act_space)
         self._discrete = config["action"] == "discrete"
         self._started = False

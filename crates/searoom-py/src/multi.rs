@@ -6,7 +6,9 @@
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyString};
-use searoom_sim::multi::MultiBatch;
+use searoom_sim::batch::MAX_THREADS;
+use searoom_sim::multi::{MAX_SLOTS, MultiBatch};
+use searoom_sim::scenario::MAX_AGENTS;
 use searoom_sim::{
     Action, ActionKind, EnvConfig, MultiEnv, MultiSource, ShieldConfig, StepOutcome,
     next_episode_seed,
@@ -97,11 +99,12 @@ impl PyMultiEnv {
     #[pyo3(signature = (scenario, n_agents, config = None, shield = None))]
     fn new(
         scenario: &Bound<'_, PyAny>,
-        n_agents: usize,
+        n_agents: IntArg,
         config: Option<&Bound<'_, PyAny>>,
         shield: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
         guard(|| {
+            let n_agents = n_agents.within("n_agents", 1, MAX_AGENTS)?;
             let config: EnvConfig = from_py("config", config)?;
             let shield: ShieldConfig = from_py("shield", shield)?;
             let env = MultiEnv::new(config, shield, n_agents)?;
@@ -252,16 +255,22 @@ pub(crate) struct PyMultiBatch {
 #[pymethods]
 impl PyMultiBatch {
     #[new]
-    #[pyo3(signature = (scenario, n_worlds, n_agents, config = None, shield = None, threads = 2))]
+    #[pyo3(
+        signature = (scenario, n_worlds, n_agents, config = None, shield = None, threads = IntArg::new(2)),
+        text_signature = "(scenario, n_worlds, n_agents, config=None, shield=None, threads=2)"
+    )]
     fn new(
         scenario: &Bound<'_, PyAny>,
-        n_worlds: usize,
-        n_agents: usize,
+        n_worlds: IntArg,
+        n_agents: IntArg,
         config: Option<&Bound<'_, PyAny>>,
         shield: Option<&Bound<'_, PyAny>>,
-        threads: usize,
+        threads: IntArg,
     ) -> Result<Self> {
         guard(|| {
+            let n_agents = n_agents.within("n_agents", 1, MAX_AGENTS)?;
+            let n_worlds = n_worlds.within("n_worlds", 1, MAX_SLOTS)?;
+            let threads = threads.within("threads", 1, MAX_THREADS)?;
             let config: EnvConfig = from_py("config", config)?;
             let shield: ShieldConfig = from_py("shield", shield)?;
             // The agent count is checked before the source, which only checks it for families.

@@ -1,6 +1,8 @@
 //! The world an episode steps: own ship, target ships with their behaviours, static obstacles,
 //! disturbances, the sensor and the per-pair encounter roles, advanced one decision interval
-//! at a time with the events of each step.
+//! at a time with the events of each step. In a multi-agent scenario the other learning ships
+//! follow own ship (ships `1..n_agents`): commanded from outside like own ship, drifting as
+//! it does, targets of own ship like any other (see `multi`).
 //!
 //! Order within [`World::step`] (all targets decide on the same snapshot, so the result does
 //! not depend on their order):
@@ -35,8 +37,9 @@
 //!
 //! Nothing allocates after [`World::new`]: every buffer is sized there.
 //!
-//! Here: the world's types and queries; `build` (from a scenario), `step` (one interval) and
-//! `events` (what a step reports). Uses `traffic`, `scenario`, `sea`, `colreg`, `vessel` and
+//! Here: the world's types and queries; `build` (from a scenario), `step` (one interval),
+//! `events` (what a step reports) and `multi` (the other agents' commands, ships that leave, a
+//! world that follows another's states). Uses `traffic`, `scenario`, `sea`, `colreg`, `vessel` and
 //! the shared files; never `shield`, `env` or `batch`.
 
 mod build;
