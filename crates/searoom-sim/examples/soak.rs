@@ -4,8 +4,9 @@
 //!
 //! `cargo run --release -p searoom-sim --example soak -- [EPISODES=2000] [SUITE...]
 //! [--envs 256] [--threads 2] [--only FAMILY,...] [--skip WORD,...] [--confidence 0.99]
-//! [--lookahead 10] [--path-margin] [--with WORD]` (`--skip` leaves out the rows whose label
-//! holds a word, `--with` keeps only those that hold it)
+//! [--lookahead 10] [--path-margin] [--with WORD] [--list-collisions]` (`--skip` leaves out
+//! the rows whose label holds a word, `--with` keeps only those that hold it,
+//! `--list-collisions` prints each collision episode's seed on stderr)
 //! prints a Markdown table, one row per family and shield; the
 //! suites (default all):
 //! - `exact`: the canonical families (exact sensing, constant-velocity traffic), `vo`
@@ -22,8 +23,10 @@
 //! Each environment of the batch counts its first `EPISODES / envs` episodes (the first
 //! environments one more for the remainder), so short episodes (collisions) are not
 //! over-counted by stopping at a total. Episode seeds are the batch's: environment `i` starts
-//! at seed `i` and continues its chain; the random policy is seeded too, so a run is
-//! reproducible.
+//! at seed `i` and continues its chain. The random policy of an episode is seeded by the
+//! episode's seed ([`policy_rng`]), so one episode is reproduced on its own from its seed:
+//! `soak replay FAMILY SEED [vo|hivo]` replays it through a single environment and prints
+//! the shield's report step by step.
 
 use std::time::Instant;
 
@@ -69,6 +72,15 @@ struct Tally {
     infeasible_steps: u64,
     near_miss_episodes: u64,
     goals: u64,
+}
+
+/// The random policy's generator for the episode of `seed`.
+fn policy_rng(seed: u64) -> Xoshiro256PlusPlus {
+    Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5EA5_0A4B)
+}
+
+fn random_action(rng: &mut Xoshiro256PlusPlus) -> [f64; 2] {
+    [rng.random_range(-1.0..=1.0), rng.random_range(-1.0..=1.0)]
 }
 
 #[derive(Default, Clone, Copy)]
@@ -117,23 +129,20 @@ fn goal_action(obs: &[f32]) -> [f64; 2] {
     [1.0, ((bearing - mid) / half).clamp(-1.0, 1.0)]
 }
 
-fn run_raw(row: &Row, episodes: u64) -> Tally {
+fn run_raw(row: &Row, episodes: u64, list: bool) -> Tally {
     let shield = Shield::new(row.shield).expect("valid shield");
     let mut env = Env::new(EnvConfig::default(), shield).expect("valid env");
     let mut obs = vec![0.0f32; env.observation_len()];
     let mut tally = Tally::default();
-    let mut policy = Xoshiro256PlusPlus::seed_from_u64(0x5EA5_0A4B);
     for seed in 0..episodes {
         let mut scenario = generate_by_name(&row.family, seed, &row.params).expect("known family");
         scenario.sensor.tracking = None;
         env.reset(&scenario, seed, &mut obs).expect("reset");
+        let mut policy = policy_rng(seed);
         let mut e = Episode::default();
         loop {
             let a = match row.policy {
-                Policy::Random => [
-                    policy.random_range(-1.0..=1.0),
-                    policy.random_range(-1.0..=1.0),
-                ],
+                Policy::Random => random_action(&mut policy),
                 Policy::Goal => goal_action(&obs),
             };
             let o = env.step(Action::Continuous(a), &mut obs).expect("step");
@@ -145,6 +154,9 @@ fn run_raw(row: &Row, episodes: u64) -> Tally {
                 e.infeasible_steps += 1;
             }
             if o.terminated || o.truncated {
+                if e.collided && list {
+                    eprintln!("collision: {} seed {seed}", row.label);
+                }
                 tally.add(&e, o.events.goal_reached);
                 break;
             }
@@ -166,9 +178,9 @@ impl Tally {
     }
 }
 
-fn run(row: &Row, episodes: u64, envs: usize, threads: usize) -> Tally {
+fn run(row: &Row, episodes: u64, envs: usize, threads: usize, list: bool) -> Tally {
     if row.raw {
-        return run_raw(row, episodes);
+        return run_raw(row, episodes, list);
     }
     let envs = envs.min(episodes.max(1) as usize);
     let source = ScenarioSource::parse(&row.family, &row.params).expect("known family");
@@ -191,15 +203,18 @@ fn run(row: &Row, episodes: u64, envs: usize, threads: usize) -> Tally {
     let mut done = vec![0u64; envs];
     let mut current = vec![Episode::default(); envs];
     let mut tally = Tally::default();
-    let mut policy = Xoshiro256PlusPlus::seed_from_u64(0x5EA5_0A4B);
+    let mut seeds: Vec<u64> = batch.seeds().collect();
+    let mut policies: Vec<_> = seeds.iter().map(|&s| policy_rng(s)).collect();
     let mut actions = vec![Action::Continuous([0.0, 0.0]); envs];
     while done.iter().zip(&quota).any(|(d, q)| d < q) {
+        for (i, seed) in batch.seeds().enumerate() {
+            if seed != seeds[i] {
+                (seeds[i], policies[i]) = (seed, policy_rng(seed));
+            }
+        }
         for (i, a) in actions.iter_mut().enumerate() {
             *a = Action::Continuous(match row.policy {
-                Policy::Random => [
-                    policy.random_range(-1.0..=1.0),
-                    policy.random_range(-1.0..=1.0),
-                ],
+                Policy::Random => random_action(&mut policies[i]),
                 Policy::Goal => goal_action(&obs[i * obs_len..(i + 1) * obs_len]),
             });
         }
@@ -220,6 +235,9 @@ fn run(row: &Row, episodes: u64, envs: usize, threads: usize) -> Tally {
             let e = std::mem::take(e);
             if done[i] >= quota[i] {
                 continue;
+            }
+            if e.collided && list {
+                eprintln!("collision: {} seed {}", row.label, seeds[i]);
             }
             done[i] += 1;
             tally.add(&e, o.events.goal_reached);
@@ -340,6 +358,66 @@ fn rows(suite: &str, tune: &ShieldConfig) -> Vec<Row> {
     out
 }
 
+/// One episode of the random policy through a single environment, step by step: the shield's
+/// report, own ship's state and the nearest target's distance and closing speed.
+fn replay(family: &str, seed: u64, mode: ShieldMode, tune: &ShieldConfig) {
+    let config = ShieldConfig { mode, ..*tune };
+    let mut env = Env::new(
+        EnvConfig::default(),
+        Shield::new(config).expect("valid shield"),
+    )
+    .expect("valid env");
+    let scenario = generate_by_name(family, seed, &FamilyParams::default()).expect("known family");
+    let mut obs = vec![0.0f32; env.observation_len()];
+    env.reset(&scenario, seed, &mut obs).expect("reset");
+    let mut policy = policy_rng(seed);
+    loop {
+        let a = random_action(&mut policy);
+        let o = env.step(Action::Continuous(a), &mut obs).expect("step");
+        let w = env.world().expect("running");
+        let own = w.own();
+        let nearest = w
+            .targets()
+            .iter()
+            .map(|t| {
+                let p = t.state.position - own.state.position;
+                let gap = p.norm() - t.radius - own.radius;
+                let closing = -p.dot(&(t.velocity - own.velocity)) / p.norm().max(1e-9);
+                (gap, closing, t.id)
+            })
+            .fold(
+                (f64::INFINITY, 0.0, 0),
+                |a, b| if b.0 < a.0 { b } else { a },
+            );
+        let f = &o.filter;
+        println!(
+            "step {:4} a [{:+.3}, {:+.3}] cmd [{:+.3}, {:+.3}] exe [{:+.3}, {:+.3}] \
+             infeasible {} ttc {:.1}->{:.1} cones {} | own speed {:.2} yaw {:+.4} | \
+             nearest #{} gap {:.2} m closing {:+.2} m/s{}",
+            o.events.step,
+            a[0],
+            a[1],
+            f.commanded.x,
+            f.commanded.y,
+            f.executed.x,
+            f.executed.y,
+            u8::from(f.infeasible),
+            f.min_ttc_before,
+            f.min_ttc_after,
+            f.cones,
+            own.state.speed,
+            own.state.yaw_rate,
+            nearest.2,
+            nearest.0,
+            nearest.1,
+            if o.events.collision { " COLLISION" } else { "" }
+        );
+        if o.terminated || o.truncated {
+            break;
+        }
+    }
+}
+
 fn main() {
     let mut episodes = 2000u64;
     let (mut envs, mut threads) = (256usize, 2usize);
@@ -347,6 +425,7 @@ fn main() {
     let mut skip: Option<String> = None;
     let mut with: Option<String> = None;
     let mut suites = Vec::new();
+    let mut list = false;
     let mut tune = ShieldConfig::default();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -361,6 +440,7 @@ fn main() {
             "--confidence" => tune.tracked_confidence = value("--confidence"),
             "--lookahead" => tune.tracked_lookahead = value("--lookahead"),
             "--path-margin" => tune.path_margin = true,
+            "--list-collisions" => list = true,
             "--only" => {
                 only = args.next();
             }
@@ -375,6 +455,19 @@ fn main() {
                 Err(_) => suites.push(a),
             },
         }
+    }
+    if suites.first().is_some_and(|s| s == "replay") {
+        let family = suites.get(1).expect("replay FAMILY SEED [vo|hivo|off]");
+        let seed = episodes;
+        let mode = match suites.get(2).map(String::as_str) {
+            None | Some("vo") => ShieldMode::Vo,
+            Some("hivo") => ShieldMode::Hivo,
+            Some("off") => ShieldMode::Off,
+            Some(other) => panic!("unknown mode {other:?}"),
+        };
+        tune.validate().expect("valid tracked settings");
+        replay(family, seed, mode, &tune);
+        return;
     }
     if suites.is_empty() {
         suites = ["exact", "rough", "traffic", "goal"]
@@ -415,7 +508,7 @@ fn main() {
                 continue;
             }
             let start = Instant::now();
-            let t = run(&row, episodes, envs, threads);
+            let t = run(&row, episodes, envs, threads, list);
             let secs = start.elapsed().as_secs_f64();
             eprintln!(
                 "{}: {} episodes, {} steps in {secs:.1} s ({:.0} steps/s)",
