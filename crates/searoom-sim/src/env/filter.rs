@@ -92,6 +92,7 @@ impl VelocityFilter for Unshielded {
             cones: 0,
             rules: 0,
             max_inflation: 0.0,
+            rest_heading: None,
         })
     }
 }

@@ -479,7 +479,7 @@ impl<F: VelocityFilter> Env<F> {
         }
         let before = world.own().state;
         let goal_before = world.events().goal_distance();
-        world.step_velocity(report.executed);
+        world.step_velocity_turning(report.executed, report.rest_heading);
 
         let (raw, violations) = self.score(&before, goal_before, &report);
         self.prev_commanded = commanded;

@@ -32,6 +32,9 @@
 //! keeps the (inflated) discs apart for the horizon unless the step reports `infeasible`. In the
 //! closed loop own ship needs part of the interval to reach the new velocity; the inflation
 //! (`v_OR T` of eq. 4 is the relative travel in one action period) is what covers that transient.
+//! On a `stand_on_held` step the stand-on contacts' cones reach only `rule17.tcpa` (see
+//! [`Rule17Config`]). An infeasible step that leaves own ship at rest also reports the heading to
+//! turn to in place ([`ShieldReport::rest_heading`]): a velocity of zero has none.
 //!
 //! The report's times to collision are measured against the *uninflated* VO of every contact
 //! (within range or not) and every static disc, untruncated, so that runs with different

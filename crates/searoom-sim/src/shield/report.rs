@@ -35,6 +35,11 @@ pub struct ShieldReport {
     /// The largest confidence bound the `tracked` inflation added to a cone this step (m; 0
     /// in the other modes and for exact contacts; per contact in [`Shield::inflations`]).
     pub max_inflation: f64,
+    /// With an infeasible step whose executed velocity is at rest through the water: the
+    /// heading (rad, ENU) to turn to in place, the direction in which the VCS's top speed
+    /// has the largest minimum TTC against every cone ([`Shield::escape_heading`]); `None`
+    /// otherwise (a velocity at rest has no heading, and the present one is kept).
+    pub rest_heading: Option<f64>,
 }
 
 /// Time until the hull discs penetrate, for reports: `0` when they already overlap, `inf` for a

@@ -7,9 +7,10 @@ use super::{
     ContactDisc, OwnKinematics, Shield, ShieldReport, StaticDisc, check_inputs, inputs_valid,
 };
 use crate::Vec2;
-use crate::angle::{direction_angle, wrap_pi};
+use crate::angle::{direction_angle, unit, wrap_pi};
 use crate::colreg::Encounter;
 use crate::error::{Result, invalid};
+use crate::vessel::REST_SPEED;
 
 impl Shield {
     /// The selection among this step's cones and rules in `vcs` (the shield reports its own
@@ -73,6 +74,7 @@ impl Shield {
                 cones: 0,
                 rules: 0,
                 max_inflation: 0.0,
+                rest_heading: None,
             });
         };
 
@@ -168,7 +170,41 @@ impl Shield {
             cones: in_range.cones,
             rules: self.rules.len(),
             max_inflation: self.inflations.iter().copied().fold(0.0, f64::max),
+            rest_heading: (out.infeasible && (executed - vcs.center()).norm() <= REST_SPEED)
+                .then(|| self.escape_heading(vcs))
+                .flatten(),
         })
+    }
+
+    /// The heading to turn to at rest after an infeasible step: of 72 headings about the
+    /// circle, the one whose velocity at the VCS's top speed has the largest minimum TTC
+    /// against every cone (ties, such as several safe ones: the smallest turn from the VCS's
+    /// middle heading); `None` when the VCS reaches no speed. At rest the one-step VCS is a
+    /// narrow sector about the heading, and a velocity of zero carries none: without a turn,
+    /// a ship stopped facing a ship bearing down on it stays stopped, each step's fallback
+    /// ranking zero best, until it is struck. Turning in place changes no velocity of this
+    /// step, so it costs the step nothing, and it opens the velocities of the next.
+    pub fn escape_heading(&self, vcs: &Vcs) -> Option<f64> {
+        const HEADINGS: usize = 72;
+        let (_, top) = vcs.speed_range();
+        if top <= 0.0 {
+            return None;
+        }
+        let mut best = (f64::NEG_INFINITY, f64::INFINITY, vcs.heading());
+        for j in 0..HEADINGS {
+            let turn = wrap_pi(std::f64::consts::TAU * j as f64 / HEADINGS as f64);
+            let heading = vcs.heading() + turn;
+            let u = vcs.center() + unit(heading) * top;
+            let ttc = self
+                .obstacles
+                .iter()
+                .map(|c| c.time_to_collision(u))
+                .fold(f64::INFINITY, f64::min);
+            if ttc > best.0 || (ttc == best.0 && turn.abs() < best.1) {
+                best = (ttc, turn.abs(), heading);
+            }
+        }
+        Some(wrap_pi(best.2))
     }
 
     /// The VCS restricted to the hold's reference velocity give or take the Rule 17 tolerances,

@@ -279,13 +279,16 @@ pub struct Command {
     pub heading: f64,
 }
 
+/// Speeds through the water up to this (m/s) are at rest: they have no heading.
+pub const REST_SPEED: f64 = 1e-12;
+
 impl Command {
-    /// The command that yields `velocity` over ground under `drift`. A (nearly) zero velocity
-    /// through the water has no heading; `fallback_heading` is used then.
+    /// The command that yields `velocity` over ground under `drift`. A velocity through the
+    /// water at rest ([`REST_SPEED`]) has no heading; `fallback_heading` is used then.
     pub fn from_velocity_over_ground(velocity: Vec2, drift: Vec2, fallback_heading: f64) -> Self {
         let w = velocity - drift;
         let speed = w.norm();
-        let heading = if speed > 1e-12 {
+        let heading = if speed > REST_SPEED {
             direction_angle(w)
         } else {
             fallback_heading

@@ -195,10 +195,20 @@ impl World {
     /// [`World::step`] with own ship asked for a velocity over ground (m/s): the command that
     /// yields it under the present drift (a zero velocity through the water keeps the heading).
     pub fn step_velocity(&mut self, velocity: Vec2) -> &StepEvents {
+        self.step_velocity_turning(velocity, None)
+    }
+
+    /// [`World::step_velocity`], turning to `rest_heading` (rad) when the velocity is at rest
+    /// through the water ([`crate::ShieldReport::rest_heading`]); `None` keeps the heading.
+    pub fn step_velocity_turning(
+        &mut self,
+        velocity: Vec2,
+        rest_heading: Option<f64>,
+    ) -> &StepEvents {
         let command = Command::from_velocity_over_ground(
             velocity,
             self.disturbance.drift(),
-            self.ships[0].state.heading,
+            rest_heading.unwrap_or(self.ships[0].state.heading),
         );
         self.step(command)
     }

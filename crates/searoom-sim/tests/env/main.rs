@@ -16,6 +16,7 @@ use searoom_sim::{
 };
 
 mod actions;
+mod at_rest;
 mod episodes;
 mod observation;
 mod rewards;

@@ -278,6 +278,7 @@ impl VelocityFilter for Halve {
             cones: input.contacts.len() + input.statics.len(),
             rules: 0,
             max_inflation: 0.0,
+            rest_heading: None,
         })
     }
 }
