@@ -533,6 +533,7 @@ def test_tracked_inflation_and_rogue_traffic_reach_the_simulation():
     assert [s["correction"] for s in exact] == [
         s["correction"] for s in shield_steps(inflation="d_safe")
     ]
+    assert all(s["max_inflation"] == 0.0 for s in exact)
     rough = gym.make(
         "searoom/HeadOn-v0",
         family_params={"rough": True, "behaviour": "rogue"},
@@ -541,5 +542,12 @@ def test_tracked_inflation_and_rogue_traffic_reach_the_simulation():
     ).unwrapped
     steps = rollout(rough, seed=1, n_steps=50)
     assert len(steps) > 1
+    # The tracks' confidence bound, in metres: positive on noisy tracks, and only with tracked.
+    bounds = [info["shield"]["max_inflation"] for *_, info in steps[1:]]
+    assert all(b >= 0.0 for b in bounds) and max(bounds) > 0.0
+    d_safe = gym.make(
+        "searoom/HeadOn-v0", family_params={"rough": True}, inflation="d_safe"
+    ).unwrapped
+    assert all(info["shield"]["max_inflation"] == 0.0 for *_, info in rollout(d_safe, 1, 50)[1:])
     with pytest.raises(InvalidArgumentError, match="tracked_confidence"):
         gym.make("searoom/HeadOn-v0", shield_config={"tracked_confidence": 1.0}).reset(seed=0)

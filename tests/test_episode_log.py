@@ -49,6 +49,12 @@ def test_log_samples_match_steps_and_outcome(logs):
         assert ship["t"][-1] == pytest.approx(n * log["dt"])
     assert log["steps"]["t"] == pytest.approx([(k + 1) * log["dt"] for k in range(n)])
     assert log["outcome"]["return"] == pytest.approx(sum(log["steps"]["reward"]))
+    # Exact sensing: the tracked inflation adds nothing. Logs written before the field
+    # validate without it.
+    assert log["steps"]["max_inflation"] == [0.0] * n
+    older = copy.deepcopy(log)
+    del older["steps"]["max_inflation"]
+    validate_episode_log(older)
     # The episode ends at the goal (the VO planner reaches it in this family's episodes).
     ego = log["ships"][0]
     goal = log["goal"]
@@ -99,6 +105,7 @@ def test_plot_reads_the_log(logs):
         (lambda g: g["ships"][1]["x"].pop(), "ships[1].x"),
         (lambda g: g["steps"]["intervened"].__setitem__(0, 1), "steps.intervened[0]"),
         (lambda g: g["steps"]["violations"].pop("rule15"), "steps.violations.rule15"),
+        (lambda g: g["steps"]["max_inflation"].pop(), "steps.max_inflation"),
         (lambda g: g["goal"].pop("radius"), "goal.radius"),
         (lambda g: g["encounters"][0].update(role="crossing"), "encounters[0].role"),
         (lambda g: g["outcome"].update(steps=1), "outcome.steps"),

@@ -96,6 +96,23 @@ def test_vector_env_matches_sync_vector_env_of_single_envs(kwargs, mode):
     assert ends >= 3, "the run must cross autoresets"
 
 
+def test_batch_infos_carry_the_tracked_bound_of_single_envs():
+    kwargs = {"scenario": "head_on", "family_params": {"rough": True}, "inflation": "tracked"}
+    n = 4
+    native = SearoomVectorEnv(n, **kwargs)
+    sync = SyncVectorEnv([lambda: SearoomEnv(**kwargs) for _ in range(n)])
+    native.reset(seed=2)
+    sync.reset(seed=2)
+    largest = 0.0
+    for t, a in enumerate(actions_for(native.action_space, 40, 1)):
+        got = native.step(a)[4]["shield"]["max_inflation"]
+        want = sync.step(a)[4]["shield"]["max_inflation"]
+        assert got.dtype == np.float64
+        np.testing.assert_array_equal(got, want, err_msg=f"step {t}")
+        largest = max(largest, float(got.max()))
+    assert largest > 0.0, "noisy tracks widen the cones"
+
+
 def test_make_vec_builds_the_native_batch_for_every_id():
     for env_id in searoom.ENV_IDS:
         envs = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point")

@@ -118,8 +118,10 @@ class SearoomEnv(gym.Env, EzPickle):
     `reward_terms`, `reward_terms_raw`, `cost`, `violations`; `shield`: `intervened`,
     `commanded`, `executed` (velocities over ground, m/s), `correction` (m/s), `infeasible`,
     `rules_relaxed`, `stand_on_held`, `min_ttc_before`, `min_ttc_after` (s), `n_cones`,
-    `n_rules`; events: `collision`, `collisions`, `near_miss`, `near_misses`,
-    `goal_reached`, `out_of_bounds`, `time_limit`, `goal_distance` (m), `step`, `time` (s);
+    `n_rules`, `max_inflation` (m: the largest confidence bound the `tracked` inflation
+    added to a cone, 0 for exact contacts and the other inflations); events: `collision`,
+    `collisions`, `near_miss`, `near_misses`, `goal_reached`, `out_of_bounds`, `time_limit`,
+    `goal_distance` (m), `step`, `time` (s);
     `min_clearance` (m): the smallest surface gap to any target ship at the end of the step
     (centre distance minus both collision radii, negative on overlap, inf without targets);
     `min_dcpa` (m): the smallest DCPA over the targets still approaching (tcpa > 0, inf when

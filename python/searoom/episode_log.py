@@ -28,6 +28,7 @@ seconds.
         "intervened": [bool...], "infeasible": [bool...], "rules_relaxed": [bool...],
         "commanded": [[vx, vy]...], "executed": [[vx, vy]...], "correction": [...],
         "min_ttc_after": [...], "goal_distance": [...],
+        "max_inflation": [...],       # optional (m); absent in logs written before it
         "violations": {"rule14": [bool...], "rule15": [...], "rule16": [...], "rule17": [...]}
       },
       "cpa": [                        # per traffic ship: closest approach actually observed
@@ -133,7 +134,7 @@ class EpisodeRecorder:
             k: []
             for k in (
                 "t reward cost intervened infeasible rules_relaxed commanded executed "
-                "correction min_ttc_after goal_distance"
+                "correction min_ttc_after goal_distance max_inflation"
             ).split()
         }
         self._violations: dict[str, list[bool]] = {r: [] for r in RULES}
@@ -155,6 +156,7 @@ class EpisodeRecorder:
         s["correction"].append(_num(sh["correction"]))
         s["min_ttc_after"].append(_num(sh["min_ttc_after"]))
         s["goal_distance"].append(_num(info["goal_distance"]))
+        s["max_inflation"].append(_num(sh["max_inflation"]))
         for r in RULES:
             self._violations[r].append(bool(info["violations"][r]))
 
@@ -384,6 +386,8 @@ def validate_episode_log(log: Any) -> None:
 
     for key in ("t", "reward", "cost", "correction", "min_ttc_after", "goal_distance"):
         _check_list(_need(steps, key, "steps"), f"steps.{key}", n_steps, "num")
+    if "max_inflation" in steps:
+        _check_list(steps["max_inflation"], "steps.max_inflation", n_steps, "num")
     for key in ("intervened", "infeasible", "rules_relaxed"):
         _check_list(_need(steps, key, "steps"), f"steps.{key}", n_steps, "bool")
     for key in ("commanded", "executed"):

@@ -422,6 +422,7 @@ fn info_dict<'py>(py: Python<'py>, out: &StepOutcome) -> PyResult<Bound<'py, PyD
     shield.set_item(intern!(py, "stand_on_held"), f.stand_on_held)?;
     shield.set_item(intern!(py, "min_ttc_before"), f.min_ttc_before)?;
     shield.set_item(intern!(py, "min_ttc_after"), f.min_ttc_after)?;
+    shield.set_item(intern!(py, "max_inflation"), f.max_inflation)?;
     shield.set_item(intern!(py, "n_cones"), f.cones)?;
     shield.set_item(intern!(py, "n_rules"), f.rules)?;
     info.set_item(intern!(py, "shield"), shield)?;

@@ -296,6 +296,7 @@ impl GymInfoSet {
         put!(shield, "stand_on_held", b(FlagColumn::StandOnHeld)?);
         put!(shield, "min_ttc_before", f(FloatColumn::MinTtcBefore)?);
         put!(shield, "min_ttc_after", f(FloatColumn::MinTtcAfter)?);
+        put!(shield, "max_inflation", f(FloatColumn::MaxInflation)?);
         put!(shield, "n_cones", i(CountColumn::Cones)?);
         put!(shield, "n_rules", i(CountColumn::Rules)?);
         put!(d, "shield", &shield);

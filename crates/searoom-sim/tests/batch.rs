@@ -143,6 +143,7 @@ fn check_columns(batch: &Batch) {
     for c in [
         FloatColumn::Reward,
         FloatColumn::MinDcpa,
+        FloatColumn::MaxInflation,
         FloatColumn::Term(3),
         FloatColumn::RawTerm(10),
     ] {
@@ -172,6 +173,7 @@ fn check_columns(batch: &Batch) {
                 assert_eq!(f(FloatColumn::Cost), o.cost);
                 assert_eq!(f(FloatColumn::MinTtcAfter), o.filter.min_ttc_after);
                 assert_eq!(f(FloatColumn::MinDcpa), o.events.min_dcpa);
+                assert_eq!(f(FloatColumn::MaxInflation), o.filter.max_inflation);
                 let terms = o.terms.as_array();
                 let raw = o.raw_terms.as_array();
                 for t in 0..terms.len() {

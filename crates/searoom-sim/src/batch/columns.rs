@@ -29,6 +29,8 @@ pub enum FloatColumn {
     MinClearance,
     /// The events' `min_dcpa`.
     MinDcpa,
+    /// The shield's `max_inflation`.
+    MaxInflation,
     /// Weighted reward term `k` (in [`RewardTerms::NAMES`] order).
     Term(usize),
     /// Unweighted reward term `k`.
@@ -36,7 +38,7 @@ pub enum FloatColumn {
 }
 
 /// Float columns before the reward terms.
-const FLOAT_FIXED: usize = 9;
+const FLOAT_FIXED: usize = 10;
 
 /// A reward term's index, checked: a term past the last would read the next column.
 fn term(k: usize) -> usize {
@@ -64,6 +66,7 @@ impl FloatColumn {
             Self::Time => 6,
             Self::MinClearance => 7,
             Self::MinDcpa => 8,
+            Self::MaxInflation => 9,
             Self::Term(k) => FLOAT_FIXED + term(k),
             Self::RawTerm(k) => FLOAT_FIXED + RewardTerms::COUNT + term(k),
         }
@@ -163,6 +166,7 @@ impl Row {
             e.time,
             e.min_clearance,
             e.min_dcpa,
+            f.max_inflation,
         ]);
         let terms = FLOAT_FIXED..FLOAT_FIXED + RewardTerms::COUNT;
         floats[terms].copy_from_slice(&o.terms.as_array());
