@@ -505,7 +505,7 @@ impl<F: VelocityFilter> Env<F> {
         self.world
             .as_mut()
             .ok_or(EnvError::NotReset)?
-            .step_velocity(planned.report.executed);
+            .step_velocity_turning(planned.report.executed, planned.report.rest_heading);
         self.conclude(planned, obs_out)
     }
 

@@ -341,7 +341,7 @@ impl MultiEnv {
                 continue;
             }
             let p = env.plan(commanded[i]).map_err(agent_error(i))?;
-            commands[i] = truth.agent_command(i, p.report.executed);
+            commands[i] = truth.agent_command(i, p.report.executed, p.report.rest_heading);
             planned[i] = Some(p);
         }
         truth.step_agents(commands);

@@ -37,12 +37,18 @@ impl World {
     }
 
     /// The command that makes learning ship `agent` reach `velocity` over ground in the
-    /// coming interval (as [`World::step_velocity`] makes it for own ship).
-    pub fn agent_command(&self, agent: usize, velocity: Vec2) -> Command {
+    /// coming interval, turning at rest to `rest_heading` when given (as
+    /// [`World::step_velocity_turning`] makes it for own ship).
+    pub fn agent_command(
+        &self,
+        agent: usize,
+        velocity: Vec2,
+        rest_heading: Option<f64>,
+    ) -> Command {
         Command::from_velocity_over_ground(
             velocity,
             self.disturbance.drift(),
-            self.ships[agent].state.heading,
+            rest_heading.unwrap_or(self.ships[agent].state.heading),
         )
     }
 
