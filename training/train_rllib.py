@@ -3,12 +3,21 @@
     python training/train_rllib.py --env searoom/MultiShip-v0 --iterations 100 --seed 0 \\
         --out runs/rllib-ppo
 
-Single agent (multi-agent: pending the PettingZoo environment). Needs the ``rllib`` extra
-(``pip install 'searoom[rllib]'``). Settings come from
+    python training/train_rllib.py --multiagent --iterations 100 --seed 0 --out runs/rllib-ma
+
+Needs the ``rllib`` extra (``pip install 'searoom[rllib]'``). Single agent: settings come from
 ``training/rllib/ppo.yml``: a mapping from env id (else ``default``) to ``iterations``,
 ``checkpoint_frequency``, ``env_config`` (the environment's arguments) and sections of RLlib's
 ``AlgorithmConfig`` (``env_runners``, ``training``, ``rl_module``, ...; each a mapping of that
 method's keyword arguments). ``--set SECTION.KEY=VALUE`` overrides one entry (YAML syntax).
+
+Multi-agent (``--multiagent``): RLlib's ``ParallelPettingZooEnv`` over
+``searoom.multiagent.parallel_env``, by ``searoom.rllib.multiagent_ppo_config``. Settings come
+from ``training/rllib/ppo_multiagent.yml``, one mapping: ``scenario``, ``n_agents``,
+``policies`` (``shared``: one policy for every agent; ``groups``: one per group of
+``groups``, ``{name: [agent indices]}``), ``groups``, and the keys above; ``--set
+n_agents=8`` and the like override them. There is no final evaluation (``searoom.evaluation``
+runs single-agent episodes); ``summary.json`` gives each policy's mean episode return.
 
 The run goes through Ray Tune (one trial), so the run folder ``--out`` (new or empty; it is
 never overwritten) receives ``config.yml`` (everything resolved), and under ``ppo/`` Tune's
@@ -42,10 +51,12 @@ from searoom.exceptions import InvalidArgumentError
 from searoom.outputs import OutputFolder
 from searoom.rllib import (
     CONFIG_SECTIONS,
+    MULTIAGENT_ENV,
     RLlibPolicy,
     env_name,
     init_ray,
     local_cpus,
+    multiagent_ppo_config,
     ppo_config,
 )
 
@@ -54,6 +65,10 @@ RUN_FILES = ("config.yml", "summary.json", "evaluation.md", "evaluation.json", "
 # Evaluation seeds start far from the training seeds (env runner w, environment i: seed + w + i).
 EVAL_SEED_OFFSET = 1_000_000
 RUN_KEYS = ("iterations", "checkpoint_frequency", "env_config", *CONFIG_SECTIONS)
+# Keys of their own in multi-agent mode, each set whole (``--set n_agents=8``).
+MA_KEYS = ("scenario", "n_agents", "policies", "groups")
+SCALAR_KEYS = ("iterations", "checkpoint_frequency", *MA_KEYS)
+POLICIES = ("shared", "groups")
 
 
 def read_yaml(path: Path) -> Any:
@@ -80,7 +95,38 @@ def load_settings(env_id: str, path: Path | None) -> dict[str, Any]:
     return {k: (dict(v) if isinstance(v, dict) else v) for k, v in entry.items()}
 
 
-def apply_override(settings: dict[str, Any], item: str) -> None:
+def load_multiagent_settings(path: Path | None) -> dict[str, Any]:
+    """The multi-agent YAML file: one mapping, checked for unknown keys."""
+    path = path or HERE / "rllib" / "ppo_multiagent.yml"
+    entry = read_yaml(path)
+    if not isinstance(entry, dict):
+        raise InvalidArgumentError(f"{path}: expected a mapping of settings")
+    valid = [*MA_KEYS, *RUN_KEYS]
+    unknown = sorted(set(entry) - set(valid))
+    if unknown:
+        raise InvalidArgumentError(f"{path}: unknown keys {unknown}; valid: {valid}")
+    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in entry.items()}
+
+
+def multiagent_config(settings: dict[str, Any], seed: int) -> Any:
+    """The PPO config of the multi-agent settings (`policies` chooses whether `groups` is
+    used)."""
+    policies = settings.get("policies", "shared")
+    if policies not in POLICIES:
+        raise InvalidArgumentError(f"policies={policies!r}: expected one of {list(POLICIES)}")
+    if policies == "groups" and "groups" not in settings:
+        raise InvalidArgumentError("policies=groups needs a groups mapping {name: [agents]}")
+    return multiagent_ppo_config(
+        settings.get("scenario", "ma_circle"),
+        settings.get("n_agents", 4),
+        seed=seed,
+        env_config=settings.get("env_config"),
+        groups=settings["groups"] if policies == "groups" else None,
+        sections={k: settings[k] for k in CONFIG_SECTIONS if k in settings},
+    )
+
+
+def apply_override(settings: dict[str, Any], item: str, keys: tuple[str, ...] = RUN_KEYS) -> None:
     """``SECTION.KEY=VALUE`` (or ``iterations=N``), the value in YAML syntax."""
     key, sep, text = item.partition("=")
     if not sep or not key:
@@ -90,9 +136,9 @@ def apply_override(settings: dict[str, Any], item: str) -> None:
     except yaml.YAMLError as e:
         raise InvalidArgumentError(f"--set {item!r}: not a YAML value ({e})") from None
     section, dot, name = key.partition(".")
-    if section not in RUN_KEYS:
-        raise InvalidArgumentError(f"--set {item!r}: {section!r} is not one of {list(RUN_KEYS)}")
-    if section in ("iterations", "checkpoint_frequency"):
+    if section not in keys:
+        raise InvalidArgumentError(f"--set {item!r}: {section!r} is not one of {list(keys)}")
+    if section in SCALAR_KEYS:
         if dot:
             raise InvalidArgumentError(f"--set {item!r}: {section} takes no .KEY")
         settings[section] = value
@@ -125,7 +171,10 @@ def check_cpus(need: float, have: float, config: Any) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--env", default="searoom/MultiShip-v0", help="any registered searoom id")
+    p.add_argument("--env", default=None, help="any registered searoom id (searoom/MultiShip-v0)")
+    p.add_argument(
+        "--multiagent", action="store_true", help="PettingZoo env, shared/group policies"
+    )
     p.add_argument("--config", type=Path, default=None, help="YAML file (training/rllib/ppo.yml)")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE")
     p.add_argument("--iterations", type=int, default=None, help="training iterations")
@@ -133,18 +182,30 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, required=True, help="run folder, new or empty")
     p.add_argument("--address", default=None, help="Ray cluster address (default $RAY_ADDRESS)")
     p.add_argument("--num-cpus", type=int, default=None, help="CPUs of a local Ray instance")
-    p.add_argument("--eval-episodes", type=int, default=20, help="final evaluation (0: none)")
+    p.add_argument("--eval-episodes", type=int, default=None, help="final evaluation (20; 0: none)")
     args = p.parse_args(argv)
 
-    if args.env not in searoom.ENV_IDS:
+    if args.multiagent:
+        if args.env is not None:
+            p.error("--env: not with --multiagent (the scenario is the YAML's `scenario`)")
+        if args.eval_episodes:
+            p.error("--eval-episodes: no evaluation of multi-agent runs (leave it out)")
+        args.eval_episodes = 0
+    args.env = args.env or "searoom/MultiShip-v0"
+    if args.eval_episodes is None:
+        args.eval_episodes = 20
+    if not args.multiagent and args.env not in searoom.ENV_IDS:
         p.error(f"--env {args.env!r}: expected one of {sorted(searoom.ENV_IDS)}")
     if args.seed < 0:
         p.error(f"--seed {args.seed}: must be non-negative")
     if args.eval_episodes < 0:
         p.error(f"--eval-episodes {args.eval_episodes}: must be non-negative")
-    settings = load_settings(args.env, args.config)
+    if args.multiagent:
+        settings = load_multiagent_settings(args.config)
+    else:
+        settings = load_settings(args.env, args.config)
     for item in args.set:
-        apply_override(settings, item)
+        apply_override(settings, item, (*MA_KEYS, *RUN_KEYS) if args.multiagent else RUN_KEYS)
     if args.iterations is not None:
         settings["iterations"] = args.iterations
     iterations = positive_int(settings, "iterations")
@@ -153,9 +214,12 @@ def main(argv: list[str] | None = None) -> int:
     sections = {k: settings[k] for k in CONFIG_SECTIONS if k in settings}
     OutputFolder.check(args.out)  # a used folder is refused before RLlib is even imported
     # Built (and so checked) before Ray starts or the folder is made.
-    config = ppo_config(
-        args.env, seed=args.seed, env_config=settings.get("env_config"), sections=sections
-    )
+    if args.multiagent:
+        config = multiagent_config(settings, args.seed)
+    else:
+        config = ppo_config(
+            args.env, seed=args.seed, env_config=settings.get("env_config"), sections=sections
+        )
     need = config.num_cpus_for_main_process + config.num_env_runners * (
         config.num_cpus_per_env_runner
     )
@@ -173,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
         if cluster:
             check_cpus(need, ray.cluster_resources().get("CPU", 0), config)
         resolved = {
-            "env": env_name(args.env),
+            "env": MULTIAGENT_ENV if args.multiagent else env_name(args.env),
             "seed": args.seed,
             **settings,
             "versions": {"searoom": searoom.__version__, "ray": ray.__version__},
@@ -206,6 +270,12 @@ def main(argv: list[str] | None = None) -> int:
             "episode_return_mean": finite(runners.get("episode_return_mean")),
             "episode_len_mean": finite(runners.get("episode_len_mean")),
         }
+        if args.multiagent:
+            summary["policies"] = sorted(config.policies)
+            modules = runners.get("module_episode_returns_mean", {})
+            summary["policy_episode_return_mean"] = {
+                pid: finite(modules.get(pid)) for pid in sorted(config.policies)
+            }
     finally:
         ray.shutdown()
     folder.write_text("summary.json", json.dumps(summary, indent=1) + "\n")

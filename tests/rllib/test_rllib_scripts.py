@@ -120,6 +120,69 @@ def test_train_rllib_refuses_bad_input(tmp_path, args, message, monkeypatch, cap
     assert not out.exists()
 
 
+# Multi-agent: one world of 4 agents, 256 env steps per iteration (ma_circle episodes of an
+# untrained policy last 200 steps, so one finishes in the first).
+MA_TINY = [
+    "--set", "env_runners.num_env_runners=0",
+    "--set", "env_runners.num_envs_per_env_runner=1",
+    "--set", "env_runners.rollout_fragment_length=256",
+    "--set", "training.train_batch_size_per_learner=256",
+    "--set", "training.minibatch_size=128",
+    "--set", "training.num_epochs=1",
+    "--set", "rl_module.model_config={fcnet_hiddens: [16]}",
+]  # fmt: skip
+
+
+def test_train_rllib_multiagent_trains_one_policy_per_group(tmp_path, ray_address):
+    out = tmp_path / "ma"
+    done = run(
+        TRAIN, "--multiagent", "--iterations", 1, "--seed", 2, "--out", out, *MA_TINY,
+        "--set", "policies=groups", env={"RAY_ADDRESS": ray_address},
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-4000:]
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["env"] == "searoom_multiagent" and config["scenario"] == "ma_circle"
+    assert config["n_agents"] == 4 and config["policies"] == "groups"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["policies"] == ["even", "odd"] and summary["env_steps_sampled"] == 256
+    returns = summary["policy_episode_return_mean"]
+    assert sorted(returns) == ["even", "odd"] and all(r is not None for r in returns.values())
+    assert summary["episode_return_mean"] is not None
+    checkpoint = Path(summary["checkpoint"])
+    modules = checkpoint / "learner_group" / "learner" / "rl_module"
+    assert sorted(p.name for p in modules.iterdir() if p.is_dir()) == ["even", "odd"]
+    trial = Path(summary["trial_dir"])
+    assert list(trial.glob("events.out.tfevents.*")), sorted(p.name for p in trial.iterdir())
+    assert not (out / "evaluation.json").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--env", "searoom/HeadOn-v0"], "not with --multiagent"),
+        (["--eval-episodes", "5"], "no evaluation of multi-agent runs"),
+        (["--set", "policies=teams"], "policies='teams'"),
+        (["--set", "groups={a: [0, 1]}", "--set", "policies=groups"], "agents [2, 3] are in no"),
+        (["--set", "groups={a: [0, 1, 2, 9]}", "--set", "policies=groups"], "agent index 9"),
+        (["--set", "n_agents=3", "--set", "scenario=ma_head_on"], "n_agents"),
+        (["--set", "env_config.shield=maybe"], "maybe"),
+        (["--set", "colour=red"], "'colour' is not one of"),
+    ],
+)
+def test_train_rllib_multiagent_refuses_bad_input(tmp_path, args, message, monkeypatch, capsys):
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    train_rllib = script_module(TRAIN)
+    out = tmp_path / "run"
+    with pytest.raises((InvalidArgumentError, SystemExit)) as e:
+        train_rllib.main(["--multiagent", "--out", str(out), "--num-cpus", "2", *args])
+    if e.type is SystemExit:
+        assert e.value.code == 2
+        assert message in capsys.readouterr().err
+    else:
+        assert message in str(e.value)
+    assert not out.exists()
+
+
 def test_train_rllib_keeps_a_users_folder(tmp_path):
     out = tmp_path / "mine"
     out.mkdir()
