@@ -170,7 +170,7 @@ enum Step {
     /// The encounter ends with this sample (which belongs to it).
     EndsWith(EndReason),
     /// The encounter ended with the previous sample.
-    EndedBefore(f64),
+    EndedBefore,
 }
 
 /// Own ship's encounters with every target, judged as the samples come.
@@ -358,7 +358,7 @@ impl StreamAudit {
         for j in 0..self.pairs.len() {
             match self.steps[j] {
                 Step::EndsWith(end) => self.close(j, t, end),
-                Step::EndedBefore(t_end) => self.close(j, t_end, EndReason::TargetLost),
+                Step::EndedBefore => self.close(j, self.last_t, EndReason::TargetLost),
                 Step::Within if last => self.close(j, t, EndReason::RecordEnd),
                 _ => {}
             }
@@ -373,7 +373,7 @@ impl StreamAudit {
         let tgt = &self.kinematics[j + 1];
         if let Some(open) = &mut self.pairs[j].open {
             if !present {
-                return Step::EndedBefore(self.last_t);
+                return Step::EndedBefore;
             }
             let r = relative(own, tgt);
             self.relatives[j] = r;
